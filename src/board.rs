@@ -106,6 +106,25 @@ pub struct Board {
     /// Fills of `zones`, index for index; empty while the zones are unfilled (the writer
     /// then writes them without fill).
     pub zone_fills: Vec<ZoneFill>,
+    /// Cables between the connectors of separate patches that make their chains one
+    /// (`J1 DOUT → J2 DIN`, …), in chain order; empty for a one-patch board.
+    pub wiring: Vec<Wire>,
+}
+
+/// One cable of the data chain between two patches: the `from` connector's DOUT pin to the
+/// `to` connector's DIN pin (and their VCC/GND to the same supply).
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Wire {
+    /// Reference of the connector whose DOUT feeds the next patch (`J1`).
+    pub from: String,
+    /// Reference of the connector whose DIN it feeds (`J2`).
+    pub to: String,
+}
+
+impl std::fmt::Display for Wire {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} DOUT -> {} DIN", self.from, self.to)
+    }
 }
 
 impl Board {

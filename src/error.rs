@@ -78,6 +78,7 @@ impl Error {
                 UnfoldError::FoldedBack { .. } => exit::MESH,
                 UnfoldError::HingeTooShort { .. }
                 | UnfoldError::FaceTooSmall { .. }
+                | UnfoldError::FaceTooLargeForBoard { .. }
                 | UnfoldError::TooLarge { .. } => exit::INCOMPATIBLE,
             },
             Error::Support(_) => exit::INCOMPATIBLE,

@@ -166,6 +166,16 @@ pub fn order_notes(b: &Board, rules: &DesignRules, stem: &str) -> String {
          {stem}-cpl-jlcpcb.csv (JLCPCB), {stem}-bom-pcbway.csv + {stem}-cpl-pcbway.csv \
          (PCBWay); all parts on the top side.\n"
     );
+    if !b.wiring.is_empty() {
+        s += "\nWiring between boards (one LED chain; the LED map numbers the LEDs in this order)\n\
+              ----------------------------------------------------------------------------------\n";
+        for w in &b.wiring {
+            s += &format!("  {w}\n");
+        }
+        s += "  Power: each connector's VCC and GND straight to the 5 V supply, GND common to \
+              all; do not feed one board through another's pins (each pin is rated for the \
+              current of its own board only, see the power budget in the report).\n\n";
+    }
     s += "\
           JLCPCB rotations add each part's offset from its module file (WS2812B +180 as in \
           KiBot's table; SK6805-EC15 0, assuming JLC's C2890035 model is drawn like KiCad 9's \

@@ -36,6 +36,7 @@ pub mod light;
 pub mod mesh;
 pub(crate) mod outline;
 pub mod output;
+pub mod patches;
 pub mod path;
 pub mod pipeline;
 pub mod power;

@@ -57,6 +57,10 @@ struct BoardArgs {
     /// Face (0-based) that carries the connector and roots its patch's hinge tree.
     #[arg(long)]
     connector_face: Option<usize>,
+    /// Largest board, WxH mm (e.g. 150x150): the unfolder makes patches that each fit, in
+    /// any rotation, with as few patches as it can; each is also written as NAME-pK.kicad_pcb.
+    #[arg(long, value_name = "WxH")]
+    max_board: Option<pcbend::unfold::MaxBoard>,
     /// Fabrication erosion of cut and boundary edges, mm.
     #[arg(long, default_value_t = UnfoldOptions::default().fab_margin, allow_negative_numbers = true)]
     fab_margin: f64,
@@ -130,6 +134,7 @@ fn make_board(cli: BoardArgs) -> i32 {
     cfg.unfold.heuristic = cli.heuristic;
     cfg.unfold.connector_face = cli.connector_face;
     cfg.unfold.fab_margin = cli.fab_margin;
+    cfg.unfold.max_board = cli.max_board;
     cfg.support = cli.support.clone();
     cfg.support_thickness = cli.support_thickness;
     cfg.report = cli.report.clone();

@@ -86,6 +86,8 @@ pub struct Design {
     pub slabs: crate::slabs::SlabReport,
     /// The LEDs, their chain and copper; None for an outline-only board.
     pub circuit: Option<Circuit>,
+    /// One board per patch when there are several, split from `board` after its fill.
+    pub patch_boards: Vec<crate::patches::PatchBoard>,
 }
 
 /// The circuit stage's result.
@@ -135,6 +137,7 @@ pub fn design(mesh: Mesh, name: &str, cfg: &Config) -> Result<Design, Error> {
         fold,
         slabs,
         circuit: None,
+        patch_boards: Vec::new(),
     })
 }
 
@@ -416,6 +419,7 @@ pub fn compute(
     let t = Instant::now();
     d.board.zone_fills = crate::fill::fill_zones(&d.board, &cfg.unfold.hinge.rules);
     secs.fill = t.elapsed().as_secs_f64();
+    d.patch_boards = crate::patches::split(&d.board, &d.sheet);
     if let Some(p) = d.circuit.as_ref().and_then(|c| c.power.as_ref())
         && p.limit_a < p.full_white_a
     {
@@ -521,6 +525,32 @@ fn report_of(d: &Design, cfg: &Config, rep: &mut Report) {
     rep.unfold = d.stats.clone();
     rep.foldback = Some(d.fold.clone());
     rep.slabs = Some(d.slabs.clone());
+    rep.wiring = d.board.wiring.iter().map(|w| w.to_string()).collect();
+    rep.patch_boards = (d.patch_boards.iter())
+        .map(|pb| {
+            let on: Vec<usize> = (d.circuit.iter())
+                .flat_map(|c| &c.leds)
+                .filter(|l| l.patch == pb.patch)
+                .map(|l| l.index)
+                .collect();
+            crate::report::PatchBoardReport {
+                patch: pb.patch + 1,
+                file: crate::patches::board_path(&cfg.output, pb.patch)
+                    .display()
+                    .to_string(),
+                width_mm: pb.size.x,
+                height_mm: pb.size.y,
+                connector: (pb.board.footprints.iter())
+                    .find(|f| f.bom.tht)
+                    .map(|f| f.reference.clone())
+                    .unwrap_or_default(),
+                first_led: on.iter().min().copied(),
+                last_led: on.iter().max().copied(),
+                leds: on.len(),
+                drc: None,
+            }
+        })
+        .collect();
     if let Some(c) = &d.circuit {
         rep.power = c.power.clone();
         rep.leds = Some(c.counts.clone());
@@ -566,12 +596,25 @@ pub fn run(cfg: &Config) -> Result<Report, Error> {
     if cfg.drc {
         let t = Instant::now();
         let s = crate::kicad::cli::drc(&cfg.output)?;
+        for (pb, r) in d.patch_boards.iter().zip(&mut rep.patch_boards) {
+            r.drc = Some(crate::kicad::cli::drc(&crate::patches::board_path(
+                &cfg.output,
+                pb.patch,
+            ))?);
+        }
         rep.seconds.drc = t.elapsed().as_secs_f64();
         rep.drc = Some(s);
     }
     if let Some(dir) = &cfg.fab {
         let t = Instant::now();
-        let files = crate::fab::write_package(&cfg.output, &d.board, &cfg.unfold.hinge.rules, dir)?;
+        let rules = &cfg.unfold.hinge.rules;
+        let mut files = crate::fab::write_package(&cfg.output, &d.board, rules, dir)?;
+        // each patch's own package in a folder of its own (its Gerbers share the prefix)
+        for pb in &d.patch_boards {
+            let path = crate::patches::board_path(&cfg.output, pb.patch);
+            let sub = dir.join(&pb.board.name);
+            files.extend(crate::fab::write_package(&path, &pb.board, rules, &sub)?);
+        }
         rep.outputs
             .extend(files.iter().map(|p| p.display().to_string()));
         rep.seconds.fab = t.elapsed().as_secs_f64();
@@ -581,14 +624,21 @@ pub fn run(cfg: &Config) -> Result<Report, Error> {
         let json = serde_json::to_string_pretty(&rep).unwrap_or_default() + "\n";
         crate::output::write_one(path, json.into_bytes())?;
     }
-    if let Some(d) = &rep.drc
-        && d.violations + d.unconnected > 0
-    {
-        return Err(Error::DrcFailed {
-            violations: d.violations,
-            unconnected: d.unconnected,
-            report: cfg.output.with_extension("drc.json").display().to_string(),
-        });
+    let checked = (rep.drc.iter().map(|d| (d, cfg.output.clone()))).chain(
+        rep.patch_boards.iter().filter_map(|b| {
+            b.drc
+                .as_ref()
+                .map(|d| (d, std::path::PathBuf::from(&b.file)))
+        }),
+    );
+    for (d, board) in checked {
+        if d.violations + d.unconnected > 0 {
+            return Err(Error::DrcFailed {
+                violations: d.violations,
+                unconnected: d.unconnected,
+                report: board.with_extension("drc.json").display().to_string(),
+            });
+        }
     }
     Ok(rep)
 }
@@ -613,6 +663,10 @@ fn output_files(
         files.extend(crate::kicad::footprint::library_files(dir));
     }
     files.extend(crate::kicad::board_files(&d.board, &cfg.output)?);
+    for pb in &d.patch_boards {
+        let path = crate::patches::board_path(&cfg.output, pb.patch);
+        files.extend(crate::kicad::board_files(&pb.board, &path)?);
+    }
     if let (Some(path), Some(m)) = (&cfg.support, support) {
         let data = crate::support::stl_bytes(m, name).map_err(Error::Internal)?;
         files.push((path.clone(), data));

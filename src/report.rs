@@ -69,10 +69,31 @@ pub struct Report {
     pub slabs: Option<crate::slabs::SlabReport>,
     pub outputs: Vec<String>,
     pub drc: Option<DrcSummary>,
+    /// One board per patch when there are several (`NAME-pK.kicad_pcb`), in chain order.
+    pub patch_boards: Vec<PatchBoardReport>,
+    /// The cables that make the patches' chains one: `J1 DOUT -> J2 DIN`, …
+    pub wiring: Vec<String>,
     pub leds: Option<Leds>,
     pub failures: Option<Failures>,
     pub warnings: Vec<String>,
     pub seconds: Seconds,
+}
+
+/// One patch's own board.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct PatchBoardReport {
+    /// 1-based, as in the file name.
+    pub patch: usize,
+    pub file: String,
+    /// Outline bounding box, mm.
+    pub width_mm: f64,
+    pub height_mm: f64,
+    pub connector: String,
+    /// Chain indices (0-based, as in the LED map) of its first and last LED; None without LEDs.
+    pub first_led: Option<usize>,
+    pub last_led: Option<usize>,
+    pub leds: usize,
+    pub drc: Option<DrcSummary>,
 }
 
 impl Report {
@@ -118,6 +139,18 @@ impl Report {
                 "\n  DRC: {} violations, {} unconnected ({:.1} s)",
                 d.violations, d.unconnected, d.seconds
             );
+        }
+        for b in &self.patch_boards {
+            s += &format!(
+                "\n  patch {} ({}): {:.1} x {:.1} mm, {} LEDs, connector {}",
+                b.patch, b.file, b.width_mm, b.height_mm, b.leds, b.connector
+            );
+            if let Some(d) = &b.drc {
+                s += &format!(", DRC {} / {}", d.violations, d.unconnected);
+            }
+        }
+        if !self.wiring.is_empty() {
+            s += &format!("\n  wiring: {}", self.wiring.join(", "));
         }
         for w in &self.warnings {
             s += &format!("\n  warning: {w}");

@@ -7,6 +7,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use common::board::{drc, kicad_cli};
 use common::sx::{Sx, parse};
 use i_overlay::core::fill_rule::FillRule;
 use i_overlay::core::overlay_rule::OverlayRule;
@@ -32,33 +33,6 @@ fn build(mesh: &Path, module: &str, name: &str) -> PathBuf {
         name,
     );
     board
-}
-
-fn kicad_cli() -> Command {
-    let mut c = Command::new(pcbend::kicad::cli::find().unwrap());
-    if std::env::var_os("HOME").is_none() {
-        c.env("HOME", std::env::temp_dir());
-    }
-    c
-}
-
-/// Plain `kicad-cli pcb drc --severity-all --format json` on the file.
-fn drc(board: &Path) -> pcbend::kicad::cli::DrcSummary {
-    let report = board.with_extension("drc.json");
-    let out = kicad_cli()
-        .args(["pcb", "drc", "--severity-all", "--format", "json", "-o"])
-        .arg(&report)
-        .arg(board)
-        .output()
-        .unwrap();
-    let text = std::fs::read_to_string(&report).unwrap_or_else(|e| {
-        panic!(
-            "no DRC report for {}: {e}; {}",
-            board.display(),
-            String::from_utf8_lossy(&out.stderr)
-        )
-    });
-    pcbend::kicad::cli::parse_report(&text).unwrap()
 }
 
 fn assert_clean(name: &str, board: &Path) {

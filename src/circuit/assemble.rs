@@ -155,6 +155,17 @@ pub fn assemble(
     let mut leds = Vec::new();
     let mut net = 0usize;
     let mut hinge_nets = BTreeMap::new();
+    // several patches make one chain: patch k's DOUT is cabled to patch k+1's DIN
+    let refs: Vec<String> = (0..sheet.patches.len())
+        .map(|pi| connector.reference(pi + 1))
+        .collect();
+    board.wiring = refs
+        .windows(2)
+        .map(|w| crate::board::Wire {
+            from: w[0].clone(),
+            to: w[1].clone(),
+        })
+        .collect();
     for (pi, p) in sheet.patches.iter().enumerate() {
         let root = p.root;
         let start_net = net;
@@ -185,7 +196,14 @@ pub fn assemble(
         }
         net += 1;
         add_hinge_copper(board, spec, p, pi, &hinge_nets);
-        add_face_labels(board, p, &leds);
+        let mut cable = Vec::new();
+        if pi > 0 {
+            cable.push(format!("{} DIN <- {} DOUT", refs[pi], refs[pi - 1]));
+        }
+        if pi + 1 < refs.len() {
+            cable.push(format!("{} DOUT -> {} DIN", refs[pi], refs[pi + 1]));
+        }
+        add_face_labels(board, p, &leds, &cable);
         add_pours(board, p, pi);
     }
     Assembly { leds }
@@ -273,8 +291,9 @@ fn add_hinge_copper(
 
 /// Bottom silkscreen: the LEDs of each face of patch `p` in chain order, as contiguous runs
 /// of chain indices (the chain visits a face once per sub-chain), so a folded board can be
-/// checked against the LED map.
-fn add_face_labels(board: &mut Board, p: &Patch, leds: &[Led]) {
+/// checked against the LED map. The root face also says where its connector's cable goes
+/// (`cable`, empty on a one-patch board).
+fn add_face_labels(board: &mut Board, p: &Patch, leds: &[Led], cable: &[String]) {
     for f in &p.faces {
         let on: Vec<usize> = leds
             .iter()
@@ -282,7 +301,8 @@ fn add_face_labels(board: &mut Board, p: &Patch, leds: &[Led]) {
             .map(|l| l.index + 1)
             .collect();
         let c = (f.trimmed[0] + f.trimmed[1] + f.trimmed[2]) / 3.0;
-        if on.is_empty() {
+        let cable = if f.face == p.root { cable } else { &[] };
+        if on.is_empty() && cable.is_empty() {
             continue;
         }
         let mut runs: Vec<(usize, usize)> = Vec::new();
@@ -301,6 +321,7 @@ fn add_face_labels(board: &mut Board, p: &Patch, leds: &[Led]) {
                     format!("D{a}-{b}")
                 }
             })
+            .chain(cable.iter().cloned())
             .collect::<Vec<_>>()
             .join("\n");
         board.silk_bottom.push(crate::board::Note {

@@ -528,6 +528,14 @@ impl Module {
         Ok(())
     }
 
+    /// The reference of the module's first part for instance `index` (1-based): `J2` for the
+    /// second connector. [`Module::instantiate`] names its parts the same way.
+    pub fn reference(&self, index: usize) -> String {
+        self.parts
+            .first()
+            .map_or_else(String::new, |p| format!("{}{index}", p.prefix))
+    }
+
     /// Place the module with its CENTRE at `centre` (sheet mm, y up) rotated `angle_rad` CCW;
     /// `nets` maps roles to net names. Reference numbers: `index` (1-based) gives D{index},
     /// C{index}, J{index} (the part's prefix followed by `index`).

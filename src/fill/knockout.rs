@@ -204,9 +204,26 @@ pub fn copper_pieces(b: &Board, sagitta: f64) -> Vec<Piece> {
     out
 }
 
-/// Points where a pour touching them is connected to copper of `net`: pad and via centres,
-/// track vertices. A fill island holding none of its own net's is removed.
-pub fn anchors(b: &Board) -> Vec<(Layers, String, DVec2)> {
+/// Copper of a net that connects a pour island it overlaps: a point and the radius of
+/// copper around it.
+#[derive(Clone, Debug)]
+pub struct Anchor {
+    pub layers: Layers,
+    pub net: String,
+    pub at: DVec2,
+    /// 0 for a pad or via centre; half the width for a point on a track's centre line.
+    pub radius: f64,
+}
+
+/// Spacing of the points sampled along tracks, mm: small against the narrowest track (0.2).
+const TRACK_SAMPLE: f64 = 0.05;
+
+/// Where a pour is connected to copper of its net: pad and via centres, and points every
+/// [`TRACK_SAMPLE`] along every track with its half width. KiCad keeps an island that any
+/// same-net copper overlaps — a hinge's gnd stub may reach a face's pour with its width only,
+/// its centre line ending just short of the island — so a track anchors an island within
+/// half its width. A fill island anchored by none of its own net's is removed.
+pub fn anchors(b: &Board) -> Vec<Anchor> {
     let mut out = Vec::new();
     for f in &b.footprints {
         let Some(fp) = footprint::get(&f.footprint) else {
@@ -215,16 +232,41 @@ pub fn anchors(b: &Board) -> Vec<(Layers, String, DVec2)> {
         for p in &fp.pads {
             if let Some(net) = f.pad_nets.get(&p.number) {
                 let at = footprint::local_to_sheet(p.at, f.at, f.angle);
-                out.push((Layers::of_pad(p), net.clone(), at));
+                out.push(Anchor {
+                    layers: Layers::of_pad(p),
+                    net: net.clone(),
+                    at,
+                    radius: 0.0,
+                });
             }
         }
     }
     for v in &b.vias {
-        out.push((Layers::BOTH, v.net.clone(), v.at));
+        out.push(Anchor {
+            layers: Layers::BOTH,
+            net: v.net.clone(),
+            at: v.at,
+            radius: 0.0,
+        });
     }
     for t in &b.tracks {
-        for q in t.path.polyline(0.2) {
-            out.push((Layers::of(t.layer), t.net.clone(), q));
+        let pts = t.path.polyline(0.2);
+        let mut push = |q: DVec2| {
+            out.push(Anchor {
+                layers: Layers::of(t.layer),
+                net: t.net.clone(),
+                at: q,
+                radius: t.width / 2.0,
+            })
+        };
+        for w in pts.windows(2) {
+            let n = ((w[1] - w[0]).length() / TRACK_SAMPLE).ceil().max(1.0) as usize;
+            for k in 0..n {
+                push(w[0].lerp(w[1], k as f64 / n as f64));
+            }
+        }
+        if let Some(&q) = pts.last() {
+            push(q);
         }
     }
     out

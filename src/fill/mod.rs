@@ -71,7 +71,7 @@ struct Obstacles {
     /// The board (Edge.Cuts contours, even–odd) eroded by the copper-to-edge clearance: one
     /// erosion of the whole board instead of a grown band per edge segment in every zone.
     board: Vec<(Vec<Ring>, Aabb)>,
-    anchors: Vec<(Layers, String, DVec2)>,
+    anchors: Vec<knockout::Anchor>,
 }
 
 fn ring_of(pts: &[DVec2]) -> Ring {
@@ -179,16 +179,25 @@ fn fill_zone(z: &Zone, obs: &Obstacles, rules: &DesignRules) -> ZoneFill {
         cleared
     };
     // 4. islands
-    let anchors: Vec<DVec2> = obs
+    let anchors: Vec<&knockout::Anchor> = obs
         .anchors
         .iter()
-        .filter(|(l, n, _)| l.has(z.layer) && *n == z.net)
-        .map(|(_, _, p)| *p)
-        .filter(|p| zb.near(&Aabb { min: *p, max: *p }, 0.0))
+        .filter(|a| a.layers.has(z.layer) && a.net == z.net)
+        .filter(|a| {
+            zb.near(
+                &Aabb {
+                    min: a.at,
+                    max: a.at,
+                },
+                a.radius,
+            )
+        })
         .collect();
-    let kept = thick
-        .into_iter()
-        .filter(|s| anchors.iter().any(|&p| shape_contains(s, p)));
+    let kept = thick.into_iter().filter(|s| {
+        anchors.iter().any(|a| {
+            shape_contains(s, a.at) || (a.radius > 0.0 && near_boundary(s, a.at, a.radius))
+        })
+    });
     // 5. grid and fracture
     let polygons = kept
         .filter_map(|s| {
@@ -263,6 +272,21 @@ fn to_grid(r: &Ring) -> Vec<fracture::P> {
 }
 
 /// Even–odd point test over a shape's outer ring and holes.
+/// Whether `p` lies closer than `r` to an edge of the shape (copper of radius `r` around
+/// `p` overlaps it when `p` itself is outside).
+fn near_boundary(s: &[Ring], p: DVec2, r: f64) -> bool {
+    s.iter().any(|ring| {
+        let n = ring.len();
+        (0..n).any(|i| {
+            let a = DVec2::new(ring[i][0], ring[i][1]);
+            let b = DVec2::new(ring[(i + 1) % n][0], ring[(i + 1) % n][1]);
+            let ab = b - a;
+            let t = ((p - a).dot(ab) / ab.length_squared().max(1e-30)).clamp(0.0, 1.0);
+            (a + ab * t).distance(p) < r
+        })
+    })
+}
+
 fn shape_contains(s: &[Ring], p: DVec2) -> bool {
     let mut inside = false;
     for r in s {

@@ -2,6 +2,7 @@
 //! geometry → cut the most-shared tree edge of conflicting pairs (or shrink a cut edge a
 //! little) → re-merge patches across cut edges while the result stays clear.
 
+pub mod fit;
 pub mod layout;
 pub(crate) mod overlap;
 pub(crate) mod tree;
@@ -13,6 +14,7 @@ use serde::Serialize;
 
 use crate::hinge::{HingeKind, HingeSpec, bend};
 use crate::mesh::Mesh;
+pub use fit::MaxBoard;
 pub use layout::{Placed, PlacedHinge, Role};
 pub use tree::Heuristic;
 
@@ -34,6 +36,9 @@ pub struct UnfoldOptions {
     pub board_thickness: f64,
     /// How far a routed edge may come out (the fab's tolerance), allowed for in that pull-back.
     pub outline_tolerance: f64,
+    /// Every patch must fit a board of this size in some rotation (`--max-board`); patches
+    /// are then turned so they fit axis-aligned.
+    pub max_board: Option<MaxBoard>,
 }
 
 impl Default for UnfoldOptions {
@@ -47,6 +52,7 @@ impl Default for UnfoldOptions {
             max_shrink: 1.0,
             board_thickness: crate::rules::DesignRules::default().board_thickness,
             outline_tolerance: crate::rules::OUTLINE_TOLERANCE,
+            max_board: None,
         }
     }
 }
@@ -96,6 +102,16 @@ pub enum UnfoldError {
          (--scale {scale:.2}, or --auto-scale)"
     )]
     FaceTooSmall { face: usize, scale: f64 },
+    #[error(
+        "face {face} (0-based) is {w:.1} x {h:.1} mm at its narrowest and fits no {max} mm board in any \
+         rotation; give a larger --max-board or scale the mesh down"
+    )]
+    FaceTooLargeForBoard {
+        face: usize,
+        w: f64,
+        h: f64,
+        max: MaxBoard,
+    },
     #[error("edge {edge} folds the mesh back onto itself ({angle:.1}°): no hinge can do that")]
     FoldedBack { edge: usize, angle: f64 },
     #[error(
@@ -127,6 +143,40 @@ pub struct Patch {
     pub root: usize,
     pub faces: Vec<Placed>,
     pub hinges: Vec<PlacedHinge>,
+}
+
+impl Patch {
+    /// Turns the patch about the sheet origin by `a` radians (counter-clockwise): every
+    /// face's map to the sheet, its triangles and its hinges' frames.
+    pub fn rotate(&mut self, a: f64) {
+        let r = layout::Rigid {
+            rot: DVec2::new(a.cos(), a.sin()),
+            t: DVec2::ZERO,
+        };
+        for f in &mut self.faces {
+            f.to_sheet = layout::Rigid {
+                rot: r.apply(f.to_sheet.rot),
+                t: r.apply(f.to_sheet.t),
+            };
+            f.untrimmed = f.untrimmed.map(|q| r.apply(q));
+            f.trimmed = f.trimmed.map(|q| r.apply(q));
+        }
+        for h in &mut self.hinges {
+            h.origin = r.apply(h.origin);
+            h.across = r.apply(h.across);
+            h.along = r.apply(h.along);
+        }
+    }
+
+    /// Corners of the trimmed faces: the board outline lies in their convex hull.
+    pub fn corners(&self) -> Vec<DVec2> {
+        corners(&self.faces)
+    }
+}
+
+/// Corners of trimmed faces.
+fn corners(faces: &[Placed]) -> Vec<DVec2> {
+    faces.iter().flat_map(|f| f.trimmed).collect()
 }
 
 /// The unfolded board: patches laid out left to right, and what each mesh edge became.
@@ -176,6 +226,8 @@ pub struct UnfoldStats {
     pub layouts: usize,
     /// Perturbed spanning trees tried after the heuristic one.
     pub restarts: u64,
+    /// Hinges cut because a patch did not fit `--max-board`.
+    pub size_cuts: usize,
 }
 
 /// A laid-out component, its clearance pieces and the conflicting pairs among them.
@@ -357,6 +409,73 @@ impl Work<'_> {
             .map(|(e, _)| e)
     }
 
+    /// Whether a laid-out component fits `--max-board` in some rotation (always without it).
+    fn fits(&self, c: &layout::Component) -> bool {
+        match self.opts.max_board {
+            Some(m) => fit::fit(&corners(&c.faces), m).is_some(),
+            None => true,
+        }
+    }
+
+    /// The hinge to cut in a component too large for `--max-board`: the one whose subtree
+    /// (the side away from the root) fits and is largest by area, preferring a cut that
+    /// leaves a remainder that fits too. Greedy "largest piece that fits" keeps the patch
+    /// count low; the merge pass afterwards re-joins pieces that fit together. Fails when a
+    /// single face fits no board.
+    fn pick_split(&self, c: &layout::Component) -> Result<usize, UnfoldError> {
+        let max = self.opts.max_board.ok_or(UnfoldError::BadOption {
+            name: "max-board".into(),
+            value: f64::NAN,
+        })?;
+        for f in &c.faces {
+            if fit::fit(&f.trimmed, max).is_none() {
+                let w = fit::fit(&f.trimmed, MaxBoard { w: 1e9, h: 1e9 })
+                    .map_or(DVec2::ZERO, |x| x.size);
+                return Err(UnfoldError::FaceTooLargeForBoard {
+                    face: f.face,
+                    w: w.x.max(w.y),
+                    h: w.x.min(w.y),
+                    max,
+                });
+            }
+        }
+        // subtree of every face: faces are in DFS order, so a face's subtree is the run of
+        // deeper faces right after it
+        let n = c.faces.len();
+        let mut best: Option<(bool, f64, usize)> = None;
+        for i in 1..n {
+            let mut j = i + 1;
+            while j < n && c.faces[j].depth > c.faces[i].depth {
+                j += 1;
+            }
+            let sub = &c.faces[i..j];
+            if fit::fit(&corners(sub), max).is_none() {
+                continue;
+            }
+            let rest: Vec<Placed> = c.faces[..i].iter().chain(&c.faces[j..]).cloned().collect();
+            let rest_fits = fit::fit(&corners(&rest), max).is_some();
+            let area: f64 = sub.iter().map(|f| self.mesh.face_area(f.face)).sum();
+            let Some(e) = c.faces[i].parent_edge else {
+                continue;
+            };
+            let key = (rest_fits, area, e);
+            let better = match best {
+                None => true,
+                Some(b) => {
+                    (key.0, key.1) > (b.0, b.1 + 1e-9)
+                        || (key.0 == b.0 && (key.1 - b.1).abs() <= 1e-9 && key.2 < b.2)
+                }
+            };
+            if better {
+                best = Some(key);
+            }
+        }
+        best.map(|b| b.2).ok_or(UnfoldError::BadOption {
+            name: "max-board".into(),
+            value: max.w.min(max.h),
+        })
+    }
+
     /// Shrinks then cuts until every component is clear.
     fn resolve(&mut self) -> Result<(), UnfoldError> {
         for _round in 0..100_000 {
@@ -367,6 +486,13 @@ impl Work<'_> {
                     Err(p) => return Err(self.incompatible(p)),
                 };
                 if conf.is_empty() {
+                    if !self.fits(&c) {
+                        dirty = true;
+                        let e = self.pick_split(&c)?;
+                        self.in_tree[e] = false;
+                        self.stats.cuts += 1;
+                        self.stats.size_cuts += 1;
+                    }
                     continue;
                 }
                 dirty = true;
@@ -436,9 +562,9 @@ impl Work<'_> {
                     let mut ok = false;
                     for _ in 0..12 {
                         match self.evaluate(&faces) {
-                            Ok((_, pcs, conf)) => {
+                            Ok((c, pcs, conf)) => {
                                 if conf.is_empty() {
-                                    ok = true;
+                                    ok = self.fits(&c);
                                     break;
                                 }
                                 if !self.shrink(&pcs, &conf) {
@@ -657,11 +783,20 @@ fn attempt(
                 });
             }
         }
-        patches.push(Patch {
+        let mut patch = Patch {
             root: c.root,
             faces: c.faces,
             hinges: c.hinges,
-        });
+        };
+        if let Some(m) = opts.max_board {
+            // the search in `resolve` proved a fit exists; turn the patch to it
+            let f = fit::fit(&corners(&patch.faces), m).ok_or(UnfoldError::BadOption {
+                name: "max-board".into(),
+                value: m.w.min(m.h),
+            })?;
+            patch.rotate(f.angle);
+        }
+        patches.push(patch);
     }
     arrange(&mut patches, 10.0);
     let mut face_at = vec![(0, 0); mesh.faces.len()];
