@@ -591,7 +591,8 @@ fn cli_exit_codes_and_exports() {
             m,
             good,
             "--preview",
-            "/nonexistent/dir/p.gif",
+            // a folder that cannot be made (its parent is a file), even as root
+            gif.join("dir/p.gif").to_str().unwrap(),
             "--frames",
             "1"
         ]),
@@ -638,7 +639,9 @@ fn cli_exit_codes_and_exports() {
         .collect();
     idx.sort();
     assert_eq!(idx, (0..10).collect::<Vec<_>>(), "each LED exactly once");
-    assert_eq!(cli(&[m, "--export-csv", "/nonexistent/dir/x.csv"]), 6);
+    let file = dir.join("p.gif");
+    let csv = file.join("x.csv");
+    assert_eq!(cli(&[m, "--export-csv", csv.to_str().unwrap()]), 6);
 }
 
 /// `pcbend light` is a subcommand of the `pcbend` binary, with the same codes as [`run_cli`].

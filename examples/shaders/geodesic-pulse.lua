@@ -9,7 +9,7 @@ end
 if maxd <= 0 then maxd = 1 end
 
 local exp, hsv = math.exp, hsv
-local period = 2.0       -- seconds per pulse
+local period = period or 2.0   -- seconds per pulse (--period sets it)
 local width = 0.12       -- pulse width, fraction of the farthest distance
 
 function shade(led, t)

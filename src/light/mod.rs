@@ -14,6 +14,8 @@ pub mod map;
 pub mod output;
 pub mod render;
 pub mod shader;
+pub mod timing;
+pub mod xlights;
 
 pub use export::{csv, pixelblaze_json, wled_ledmap};
 pub use geodesic::Geodesic;
@@ -23,6 +25,8 @@ pub use output::{
 };
 pub use render::{Preview, View, write_gif};
 pub use shader::Shader;
+pub use timing::PreviewTiming;
+pub use xlights::{NodeGrid, xlights_xmodel};
 
 use crate::error::exit;
 use clap::Parser;
@@ -156,6 +160,10 @@ pub struct LightArgs {
         )
     )]
     pub frames: Option<usize>,
+    /// Preview exactly one loop of S seconds (frames from --fps; the last frame wraps onto the
+    /// first); shaders see it as the global `period`.
+    #[arg(long, value_name = "S", value_parser = parse_pos, conflicts_with = "frames")]
+    pub period: Option<f64>,
     /// Frames per second (preview timing and live rate).
     #[arg(long, default_value_t = LiveOptions::default().fps, value_parser = parse_pos)]
     pub fps: f64,
@@ -175,6 +183,9 @@ pub struct LightArgs {
     /// Stream Adalight frames to a serial port.
     #[arg(long, value_name = "PORT")]
     pub serial: Option<String>,
+    /// Before streaming to --serial, wait up to S seconds for the sketch's "Ada" greeting.
+    #[arg(long, value_name = "S", value_parser = parse_pos, requires = "serial")]
+    pub wait_ada: Option<f64>,
     /// Serial baud rate.
     #[arg(long, default_value_t = output::DEFAULT_BAUD)]
     pub baud: u32,
@@ -205,6 +216,9 @@ pub struct LightArgs {
     /// Write a WLED 2D ledmap.json (projection along --view).
     #[arg(long, value_name = "FILE")]
     pub export_wled: Option<PathBuf>,
+    /// Write an xLights 3D custom model (.xmodel; node numbers in chain order).
+    #[arg(long, value_name = "FILE.xmodel")]
+    pub export_xlights: Option<PathBuf>,
 }
 
 /// `pcbend light` parsed on its own (what [`run_cli`] reads).
@@ -244,8 +258,19 @@ pub fn run_args(args: &LightArgs) -> i32 {
     }
 }
 
+/// The name exports give the object: the map's file name without `.leds.json`.
+fn map_name(map_path: &Path) -> String {
+    map_path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .unwrap_or("pcbend")
+        .trim_end_matches(".json")
+        .trim_end_matches(".leds")
+        .to_string()
+}
+
 fn write_file(path: &Path, data: &[u8]) -> Result<(), LightError> {
-    std::fs::write(path, data).map_err(|e| LightError::Output {
+    crate::output::write_one(path, data.to_vec()).map_err(|e| LightError::Output {
         path: path.display().to_string(),
         msg: e.to_string(),
     })
@@ -257,16 +282,31 @@ pub fn eval_frames(
     n: usize,
     fps: f64,
 ) -> Result<Vec<Vec<[f32; 3]>>, LightError> {
-    (0..n)
-        .map(|k| {
+    eval_at(shader, (0..n).map(|k| k as f64 / fps))
+}
+
+/// Evaluates the frames of a preview at their [`PreviewTiming::time`]s.
+pub fn eval_timed(
+    shader: &mut Shader,
+    timing: &PreviewTiming,
+) -> Result<Vec<Vec<[f32; 3]>>, LightError> {
+    eval_at(shader, (0..timing.frames).map(|k| timing.time(k)))
+}
+
+fn eval_at(
+    shader: &mut Shader,
+    times: impl Iterator<Item = f64>,
+) -> Result<Vec<Vec<[f32; 3]>>, LightError> {
+    times
+        .map(|t| {
             let mut c = Vec::new();
-            shader.eval(k as f64 / fps, &mut c)?;
+            shader.eval(t, &mut c)?;
             Ok(c)
         })
         .collect()
 }
 
-/// Renders a preview GIF into memory.
+/// Renders a preview GIF into memory: `frames` frames at `t = k / fps`.
 pub fn preview_gif(
     map: &LedMap,
     shader: &mut Shader,
@@ -275,10 +315,21 @@ pub fn preview_gif(
     size: (usize, usize),
     view: View,
 ) -> Result<Vec<u8>, LightError> {
-    let colors = eval_frames(shader, frames.max(1), fps)?;
+    preview_gif_timed(map, shader, &PreviewTiming::frames(frames, fps), size, view)
+}
+
+/// Renders a preview GIF into memory with the given timing (e.g. one seamless period).
+pub fn preview_gif_timed(
+    map: &LedMap,
+    shader: &mut Shader,
+    timing: &PreviewTiming,
+    size: (usize, usize),
+    view: View,
+) -> Result<Vec<u8>, LightError> {
+    let colors = eval_timed(shader, timing)?;
     let preview = Preview::new(map, view, size.0, size.1);
     let mut out = Vec::new();
-    write_gif(&mut out, &preview, &colors, fps).map_err(|e| LightError::Output {
+    write_gif(&mut out, &preview, &colors, timing.fps_asked).map_err(|e| LightError::Output {
         path: "<gif>".into(),
         msg: e.to_string(),
     })?;
@@ -414,18 +465,15 @@ fn run(a: &LightArgs) -> Result<(), LightError> {
         write_file(p, csv(&map).as_bytes())?;
     }
     if let Some(p) = &a.export_wled {
-        let name = a
-            .map
-            .file_name()
-            .and_then(|n| n.to_str())
-            .unwrap_or("pcbend")
-            .trim_end_matches(".json")
-            .trim_end_matches(".leds")
-            .to_string();
-        write_file(p, wled_ledmap(&map, a.view, &name).as_bytes())?;
+        write_file(p, wled_ledmap(&map, a.view, &map_name(&a.map)).as_bytes())?;
     }
-    let exporting =
-        a.export_pixelblaze.is_some() || a.export_csv.is_some() || a.export_wled.is_some();
+    if let Some(p) = &a.export_xlights {
+        xlights::write_xmodel(&map, &map_name(&a.map), p)?;
+    }
+    let exporting = a.export_pixelblaze.is_some()
+        || a.export_csv.is_some()
+        || a.export_wled.is_some()
+        || a.export_xlights.is_some();
     let live = a.ddp.is_some() || a.serial.is_some() || a.duration.is_some();
     let Some(shader_path) = &a.shader else {
         if exporting && !live && a.preview.is_none() && a.frames.is_none() {
@@ -442,6 +490,7 @@ fn run(a: &LightArgs) -> Result<(), LightError> {
     }
     let mut shader =
         Shader::with_options(&map, std::rc::Rc::new(Geodesic::new(&map)), a.unsafe_lua)?;
+    shader.set_period(a.period)?;
     if !shader_path.is_file() {
         return Err(LightError::Input {
             path: shader_path.display().to_string(),
@@ -455,16 +504,21 @@ fn run(a: &LightArgs) -> Result<(), LightError> {
         }
         Err(e) => return Err(e),
     }
+    let timing = match a.period {
+        Some(period) => PreviewTiming::period(period, a.fps),
+        None => PreviewTiming::frames(a.frames.unwrap_or(PreviewOptions::default().frames), a.fps),
+    };
     if let Some(p) = &a.preview {
-        let gif = preview_gif(
-            &map,
-            &mut shader,
-            a.frames.unwrap_or(PreviewOptions::default().frames),
-            a.fps,
-            (a.size.0, a.size.1),
-            a.view,
-        )?;
+        let size = (a.size.0, a.size.1);
+        let gif = preview_gif_timed(&map, &mut shader, &timing, size, a.view)?;
         write_file(p, &gif)?;
+        if let Some(note) = timing.note() {
+            eprintln!("pcbend light: {note}");
+        }
+        eprintln!(
+            "pcbend light: {}",
+            timing.summary(&p.display().to_string(), gif.len(), size)
+        );
     }
     if live {
         // refuse an over-limit current before any device is opened
@@ -478,10 +532,13 @@ fn run(a: &LightArgs) -> Result<(), LightError> {
             sinks.push((format!("ddp://{}", s.target()), Box::new(s)));
         }
         if let Some(port) = &a.serial {
-            let s = AdalightSender::open(port, a.baud).map_err(|e| LightError::Output {
+            let mut s = AdalightSender::open(port, a.baud).map_err(|e| LightError::Output {
                 path: port.clone(),
                 msg: e.to_string(),
             })?;
+            if let Some(secs) = a.wait_ada {
+                output::wait_ada(&mut s, port, secs, a.baud)?;
+            }
             sinks.push((port.clone(), Box::new(s)));
         }
         let opts = LiveOptions {
@@ -492,10 +549,15 @@ fn run(a: &LightArgs) -> Result<(), LightError> {
             channel_amps: map.channel_amps(),
         };
         run_live(&mut shader, &mut sinks, &opts)?;
-    } else if a.preview.is_none() && (a.frames.is_some() || !exporting) {
-        let n = a.frames.unwrap_or(PreviewOptions::default().frames);
+    } else if a.preview.is_none() && (a.frames.is_some() || a.period.is_some() || !exporting) {
         let t0 = Instant::now();
-        eval_frames(&mut shader, n, a.fps)?;
+        let n = match a.period {
+            Some(_) => eval_timed(&mut shader, &timing)?.len(),
+            None => {
+                let n = a.frames.unwrap_or(PreviewOptions::default().frames);
+                eval_frames(&mut shader, n, a.fps)?.len()
+            }
+        };
         let dt = t0.elapsed().as_secs_f64();
         eprintln!(
             "pcbend light: evaluated {n} frames of {} LEDs in {:.1} ms ({:.3} ms/frame)",

@@ -4,7 +4,7 @@
 //! sketches (FastLED `addLeds<WS2812B, PIN, GRB>`, WLED) expect **RGB** and reorder themselves,
 //! so every output here sends R, G, B per LED in chain order.
 
-use std::io::{self, Write};
+use std::io::{self, Read as _, Write};
 use std::net::{SocketAddr, ToSocketAddrs, UdpSocket};
 
 /// Current per colour channel at full brightness (A) assumed for maps that carry no
@@ -177,6 +177,93 @@ impl AdalightSender<Box<dyn serialport::SerialPort>> {
     }
 }
 
+/// What an Adalight sketch says while it waits for data: `"Ada\n"` once from `setup()` and
+/// again every second with no serial data (`timeouts()`; dmadison/Adalight-FastLED,
+/// `Arduino/LEDstream_FastLED/LEDstream_FastLED.ino`). Opening the port resets most Arduinos
+/// (DTR), and frames sent before the sketch is running are lost, so `--wait-ada` waits for it.
+pub const ADA_GREETING: &[u8; 4] = b"Ada\n";
+
+/// Finds [`ADA_GREETING`] in bytes that arrive in pieces (a read may end mid-word).
+#[derive(Debug, Default, Clone)]
+pub struct GreetingScanner {
+    tail: Vec<u8>,
+}
+
+impl GreetingScanner {
+    /// Feeds the next bytes read; true once the greeting has been seen.
+    pub fn feed(&mut self, bytes: &[u8]) -> bool {
+        self.tail.extend_from_slice(bytes);
+        let found = self
+            .tail
+            .windows(ADA_GREETING.len())
+            .any(|w| w == ADA_GREETING);
+        let keep = self.tail.len().min(ADA_GREETING.len() - 1);
+        self.tail.drain(..self.tail.len() - keep);
+        found
+    }
+}
+
+impl AdalightSender<Box<dyn serialport::SerialPort>> {
+    /// Reads the port until the sketch's [`ADA_GREETING`] arrives; a `TimedOut` error if it
+    /// has not within `within`.
+    pub fn wait_for_greeting(&mut self, within: std::time::Duration) -> io::Result<()> {
+        use std::time::{Duration, Instant};
+        let deadline = Instant::now() + within;
+        let mut scanner = GreetingScanner::default();
+        let mut buf = [0u8; 256];
+        let restore = self.out.timeout();
+        let result = loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                break Err(io::Error::new(
+                    io::ErrorKind::TimedOut,
+                    "no greeting from the sketch",
+                ));
+            }
+            self.out
+                .set_timeout(left.min(Duration::from_millis(100)))
+                .map_err(io::Error::other)?;
+            match self.out.read(&mut buf) {
+                Ok(n) if scanner.feed(&buf[..n]) => break Ok(()),
+                Ok(_) => {}
+                Err(e) if e.kind() == io::ErrorKind::TimedOut => {}
+                Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
+                Err(e) => break Err(e),
+            }
+        };
+        self.out.set_timeout(restore).map_err(io::Error::other)?;
+        result
+    }
+}
+
+/// `--wait-ada S`: waits for the sketch's greeting on `port`; a clear error (exit 6) when
+/// none comes within `secs`.
+pub fn wait_ada(
+    sender: &mut AdalightSender<Box<dyn serialport::SerialPort>>,
+    port: &str,
+    secs: f64,
+    baud: u32,
+) -> Result<(), super::LightError> {
+    let t0 = std::time::Instant::now();
+    sender
+        .wait_for_greeting(std::time::Duration::from_secs_f64(secs))
+        .map_err(|e| super::LightError::Output {
+            path: port.to_string(),
+            msg: if e.kind() == io::ErrorKind::TimedOut {
+                format!(
+                    "no Adalight greeting (\"Ada\") within {secs} s (--wait-ada): is an Adalight/FastLED sketch running on it at {baud} baud (--baud)? It says \"Ada\" once a second while idle"
+                )
+            } else {
+                format!("reading the Adalight greeting: {e}")
+            },
+        })?;
+    eprintln!(
+        "pcbend light: {port}: the sketch said \"Ada\" after {:.1} s",
+        t0.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
 impl<W: Write> FrameSink for AdalightSender<W> {
     fn send(&mut self, rgb: &[u8]) -> io::Result<()> {
         self.out.write_all(&adalight_frame(rgb))?;
@@ -187,6 +274,18 @@ impl<W: Write> FrameSink for AdalightSender<W> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn greeting_found_across_reads() {
+        let mut s = GreetingScanner::default();
+        assert!(!s.feed(b"xxA"));
+        assert!(!s.feed(b"d"));
+        assert!(s.feed(b"a\nyy"));
+        let mut s = GreetingScanner::default();
+        assert!(!s.feed(b"Ada"), "no newline yet");
+        assert!(!s.feed(b"Ad\n"));
+        assert!(s.feed(b"\x00Ada\n"));
+    }
 
     #[test]
     fn ddp_chunking_boundaries() {

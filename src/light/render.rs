@@ -152,7 +152,8 @@ impl Preview {
             .collect();
         nn.sort_by(|a, b| a.total_cmp(b));
         let spacing = nn.get(nn.len() / 2).copied().unwrap_or(radius * 0.3);
-        let sigma = (spacing * s * 0.3).clamp(1.0, 0.03 * width.min(height) as f32);
+        // at least 1 px; at most 3 % of the image (not less than 1 px: --size allows 8 px)
+        let sigma = (spacing * s * 0.3).clamp(1.0, (0.03 * width.min(height) as f32).max(1.0));
         let bias = radius * 0.03;
         let dots = map
             .leds
@@ -218,7 +219,8 @@ impl Preview {
     }
 }
 
-/// Writes an animated GIF (looping) of the given frames (each a colour per LED). Each frame is
+/// Writes an animated GIF (looping) of the given frames (each a colour per LED), every frame
+/// [`gif_delay_cs`](super::timing::gif_delay_cs)`(fps)` long. Each frame is
 /// quantised with the gif crate's NeuQuant (deterministic); frames are rendered in parallel.
 pub fn write_gif<W: Write>(
     out: W,
@@ -227,7 +229,7 @@ pub fn write_gif<W: Write>(
     fps: f64,
 ) -> Result<(), gif::EncodingError> {
     let (w, h) = (preview.width as u16, preview.height as u16);
-    let delay = (100.0 / fps.max(0.01)).round().clamp(1.0, 65535.0) as u16;
+    let delay = super::timing::gif_delay_cs(fps);
     let encoded: Vec<gif::Frame<'static>> = frames
         .par_iter()
         .map(|c| {
@@ -260,5 +262,15 @@ mod tests {
         }
         assert_eq!(View::Front.basis().0, Vec3::X);
         assert!("up".parse::<View>().is_err());
+    }
+
+    #[test]
+    fn the_smallest_preview_renders() {
+        // --size allows 8 px; the glow size limit must not fall below its 1 px floor
+        let map = crate::testmesh::synthetic_led_map(20, 2);
+        for (w, h) in [(8, 8), (32, 24), (8, 400)] {
+            let p = Preview::new(&map, View::Iso, w, h);
+            assert_eq!(p.render(&vec![[1.0; 3]; map.len()]).len(), w * h * 3);
+        }
     }
 }

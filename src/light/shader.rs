@@ -10,7 +10,8 @@
 //! `face_count`, `center`, `radius`, `min`, `max`), `leds` (the per-LED tables, also passed to
 //! `shade`), helpers `hsv(h, s, v)`, `hash(a, b)` → [0,1), `noise(x, y, z)` → [0,1),
 //! `geodesic(i, j)`, `geodesic_from(x, y, z)` (a table keyed by LED index, also callable as
-//! `d(led)`), `wave(x)`, `triangle(x)`, `clamp(x, lo, hi)`, `mix(a, b, f)`, `smoothstep(a, b, x)`.
+//! `d(led)`), `wave(x)`, `triangle(x)`, `clamp(x, lo, hi)`, `mix(a, b, f)`, `smoothstep(a, b, x)`,
+//! and `period` (the loop length in seconds from `--period`, `nil` without it).
 //!
 //! Each load runs in a fresh environment (whose `__index` is the globals), so a failed reload
 //! cannot damage the last good shader. An instruction-count hook aborts any frame (or chunk load)
@@ -397,6 +398,16 @@ impl Shader {
 
     pub fn is_empty(&self) -> bool {
         self.leds.is_empty()
+    }
+
+    /// Sets the global `period` shaders see (seconds, `--period`; `nil` without one), so a
+    /// shader can loop seamlessly, e.g. `sin(2 * math.pi * t / period)`. Takes effect for
+    /// shaders loaded afterwards (each load copies the globals).
+    pub fn set_period(&mut self, period: Option<f64>) -> Result<(), LightError> {
+        self.lua
+            .globals()
+            .raw_set("period", period)
+            .map_err(|e| LightError::Shader(format!("cannot set up Lua: {e}")))
     }
 
     /// Sets the per-frame VM instruction budget.
