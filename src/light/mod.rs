@@ -1,9 +1,10 @@
 //! `pcbend light`: run Lua light shaders on an LED map (`<board>.leds.json`), preview them as an
 //! animated GIF, stream them live (DDP over UDP, Adalight over serial) with live reload, and
-//! export position maps for Pixelblaze, WLED and spreadsheets.
+//! export position maps for Pixelblaze, WLED, xLights and spreadsheets.
 //!
 //! Entry point: [`run_cli`]. The pieces are usable directly: [`LedMap`], [`Shader`],
-//! [`Geodesic`], [`Preview`]/[`write_gif`], [`ddp_packets`], [`adalight_frame`], [`encode_rgb`].
+//! [`Geodesic`], [`Preview`]/[`write_gif`] with [`PreviewTiming`], [`ddp_packets`],
+//! [`adalight_frame`], [`encode_rgb`], [`xlights_xmodel`].
 //!
 //! Colour order: the LEDs are GRB on the wire, but the DDP and Adalight receivers (WLED, FastLED
 //! sketches) expect RGB and reorder themselves, so all outputs send RGB.
