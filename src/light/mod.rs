@@ -13,15 +13,18 @@ pub mod geodesic;
 pub mod map;
 pub mod output;
 pub mod render;
+pub mod serve;
 pub mod shader;
 
 pub use export::{csv, pixelblaze_json, wled_ledmap};
 pub use geodesic::Geodesic;
 pub use map::{Led, LedMap, MapMesh, v3};
 pub use output::{
-    AdalightSender, DdpSender, FrameSink, adalight_frame, ddp_packets, encode_rgb, frame_current,
+    AdalightSender, DdpSender, FrameSink, LiveNote, adalight_frame, ddp_packets, encode_rgb,
+    frame_current,
 };
 pub use render::{Preview, View, write_gif};
+pub use serve::ServeSink;
 pub use shader::Shader;
 
 use crate::error::exit;
@@ -134,9 +137,10 @@ fn parse_nonneg(s: &str) -> Result<f64, String> {
 #[derive(Debug, clap::Args)]
 #[command(
     about = "Run a Lua light shader on an LED map: preview (GIF), stream (DDP/Adalight), export maps",
-    after_help = "Modes: --preview writes a GIF; --ddp/--serial/--duration run live (the shader \
-                  reloads on save); --frames N alone evaluates N frames (batch). Exports can be \
-                  combined with any mode; the shader may be omitted when only exporting."
+    after_help = "Modes: --preview writes a GIF; --ddp/--serial/--serve/--duration run live (the \
+                  shader reloads on save; --serve shows it in the browser); --frames N alone \
+                  evaluates N frames (batch). Exports can be combined with any mode; the shader \
+                  may be omitted when only exporting."
 )]
 pub struct LightArgs {
     /// LED map written by pcbend (`<board>.leds.json`).
@@ -175,6 +179,20 @@ pub struct LightArgs {
     /// Stream Adalight frames to a serial port.
     #[arg(long, value_name = "PORT")]
     pub serial: Option<String>,
+    /// Serve a live 3D preview in the browser at ADDR:PORT (or PORT).
+    #[arg(
+        long,
+        value_name = "ADDR:PORT",
+        num_args = 0..=1,
+        default_missing_value = serve::DEFAULT_ADDR,
+        value_parser = serve::parse_addr,
+        help = format!(
+            "Serve a live 3D preview of the object in the browser (default {}; port 0 picks \
+             a free one; the URL is printed). Runs with --ddp/--serial at the same time",
+            serve::DEFAULT_ADDR
+        )
+    )]
+    pub serve: Option<std::net::SocketAddr>,
     /// Serial baud rate.
     #[arg(long, default_value_t = output::DEFAULT_BAUD)]
     pub baud: u32,
@@ -369,16 +387,31 @@ pub fn run_live(
             break;
         }
         if let Some(r) = shader.poll_reload() {
-            match r {
-                Ok(()) => eprintln!("pcbend light: shader reloaded"),
-                Err(e) => eprintln!("pcbend light: {e} (keeping the last good shader)"),
-            }
+            let note = match r {
+                Ok(()) => {
+                    eprintln!("pcbend light: shader reloaded");
+                    LiveNote::Reloaded
+                }
+                Err(e) => {
+                    let m = format!("{e} (keeping the last good shader)");
+                    eprintln!("pcbend light: {m}");
+                    LiveNote::Error(m)
+                }
+            };
+            sinks.iter_mut().for_each(|(_, s)| s.note(&note));
             last_msg = None;
         }
         let t = (now - start).as_secs_f64();
         let msg = shader.eval_live(t, &mut colors);
-        if msg.is_some() && msg != last_msg {
-            eprintln!("pcbend light: {}", msg.as_deref().unwrap_or(""));
+        if msg != last_msg {
+            let note = match &msg {
+                Some(m) => {
+                    eprintln!("pcbend light: {m}");
+                    LiveNote::Error(m.clone())
+                }
+                None => LiveNote::Cleared,
+            };
+            sinks.iter_mut().for_each(|(_, s)| s.note(&note));
         }
         last_msg = msg;
         let rgb = output::encode_rgb_with(
@@ -426,7 +459,7 @@ fn run(a: &LightArgs) -> Result<(), LightError> {
     }
     let exporting =
         a.export_pixelblaze.is_some() || a.export_csv.is_some() || a.export_wled.is_some();
-    let live = a.ddp.is_some() || a.serial.is_some() || a.duration.is_some();
+    let live = a.ddp.is_some() || a.serial.is_some() || a.serve.is_some() || a.duration.is_some();
     let Some(shader_path) = &a.shader else {
         if exporting && !live && a.preview.is_none() && a.frames.is_none() {
             return Ok(());
@@ -483,6 +516,18 @@ fn run(a: &LightArgs) -> Result<(), LightError> {
                 msg: e.to_string(),
             })?;
             sinks.push((port.clone(), Box::new(s)));
+        }
+        if let Some(addr) = a.serve {
+            let name = a.map.file_name().map(|n| n.to_string_lossy());
+            let s =
+                ServeSink::start(addr, &map, name.as_deref().unwrap_or("pcbend")).map_err(|e| {
+                    LightError::Output {
+                        path: format!("http://{addr}/"),
+                        msg: e.to_string(),
+                    }
+                })?;
+            eprintln!("pcbend light: live preview at {} (Ctrl-C to stop)", s.url());
+            sinks.push((s.url(), Box::new(s)));
         }
         let opts = LiveOptions {
             fps: a.fps,

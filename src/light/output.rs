@@ -104,9 +104,24 @@ pub fn adalight_frame(rgb: &[u8]) -> Vec<u8> {
     f
 }
 
+/// What the live loop reports besides frames: the page of `--serve` shows it, devices have
+/// no use for it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum LiveNote {
+    /// The shader file changed and its new version loaded.
+    Reloaded,
+    /// The shader failed to load or run (`file:line: message`); the last good shader, or
+    /// black, runs meanwhile.
+    Error(String),
+    /// The last error is gone: the shader runs again.
+    Cleared,
+}
+
 /// Something a frame of RGB bytes can be sent to.
 pub trait FrameSink {
     fn send(&mut self, rgb: &[u8]) -> io::Result<()>;
+    /// Told of reloads and shader errors; ignored unless the sink can show them.
+    fn note(&mut self, _note: &LiveNote) {}
 }
 
 /// DDP sender over UDP.

@@ -147,6 +147,9 @@ pub struct Shader {
     path: Option<PathBuf>,
     stamp: Option<(SystemTime, u64)>,
     name: String,
+    /// Why the last load failed, for the frames that find no shader (a live run started on a
+    /// broken file keeps showing the reason, not just "no shader loaded").
+    load_error: Option<String>,
 }
 
 /// What a sandboxed shader may use of `os`: clocks and dates, nothing that touches files,
@@ -387,6 +390,7 @@ impl Shader {
             path: None,
             stamp: None,
             name: String::new(),
+            load_error: None,
         })
     }
 
@@ -412,6 +416,15 @@ impl Shader {
     /// Compiles and runs a shader source; on success it becomes the current shader, on failure
     /// the previous one stays. `name` is used in error messages (`name:line: ...`).
     pub fn load_source(&mut self, name: &str, src: &str) -> Result<(), LightError> {
+        let r = self.compile(name, src);
+        self.load_error = r.as_ref().err().map(|e| match e {
+            LightError::Shader(m) => m.clone(),
+            other => other.to_string(),
+        });
+        r
+    }
+
+    fn compile(&mut self, name: &str, src: &str) -> Result<(), LightError> {
         let err = |e: mlua::Error| LightError::Shader(describe_lua_error(&e));
         // A fresh environment pre-filled with the globals (direct hits, no __index chain on
         // every helper lookup), falling back to the globals for anything added later.
@@ -489,7 +502,10 @@ impl Shader {
     /// Errors (runtime error, instruction limit, bad return values) leave `out` unspecified.
     pub fn eval(&mut self, t: f64, out: &mut Vec<[f32; 3]>) -> Result<(), LightError> {
         let Some(cur) = self.current.clone() else {
-            return Err(LightError::Shader("no shader loaded".into()));
+            return Err(LightError::Shader(match &self.load_error {
+                Some(e) => format!("no shader loaded: {e}"),
+                None => "no shader loaded".into(),
+            }));
         };
         let r = self.eval_with(&cur, t, out);
         if r.is_ok() {

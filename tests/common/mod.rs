@@ -105,5 +105,6 @@ pub fn loud(msg: &str) {
 pub fn read(p: &Path) -> Vec<u8> {
     std::fs::read(p).unwrap_or_else(|e| panic!("read {}: {e}", p.display()))
 }
+pub mod browser;
 pub mod meshgen;
 pub mod sx;
