@@ -109,20 +109,21 @@
   let glowBuf = null, glowTmp = null, glowImg = null;
   const gains = new Map(); // blur radius → 1 / peak of a blurred unit impulse
 
-  function boxPass(src, dst, w, h, r, stepX) {
-    // running-sum box blur along x (stepX) or y, three channels interleaved
-    const n = stepX ? w : h, lines = stepX ? h : w;
+  function boxPass(src, dst, w, h, r, alongX) {
+    // running-sum box blur along x or y, three channels interleaved
+    const n = alongX ? w : h, lines = alongX ? h : w;
+    const step = alongX ? 3 : 3 * w, next = alongX ? 3 * w : 3;
     const inv = 1 / (2 * r + 1);
     for (let l = 0; l < lines; l++) {
       for (let k = 0; k < 3; k++) {
-        const at = (i) => 3 * (stepX ? l * w + i : i * w + l) + k;
+        const base = l * next + k;
         let sum = 0;
-        for (let i = -r; i <= r; i++) if (i >= 0 && i < n) sum += src[at(i)];
+        for (let i = 0; i <= r && i < n; i++) sum += src[base + i * step];
         for (let i = 0; i < n; i++) {
-          dst[at(i)] = sum * inv;
+          dst[base + i * step] = sum * inv;
           const add = i + r + 1, rem = i - r;
-          if (add < n) sum += src[at(add)];
-          if (rem >= 0) sum -= src[at(rem)];
+          if (add < n) sum += src[base + add * step];
+          if (rem >= 0) sum -= src[base + rem * step];
         }
       }
     }
