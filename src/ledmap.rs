@@ -12,8 +12,14 @@
 //! Format versions: `pcbend-ledmap-2` (this writer) added `module_board`,
 //! `module_position`, `channel_ma` and the board's `limit_a`, and moved `board`/`position` from the module centre to
 //! the LED centre. `pcbend-ledmap-1` files still read (the new fields are then absent).
+//!
+//! Several maps placed in space and lit as one object are an assembly file
+//! (`pcbend-assembly-1`, [`assembly`]); [`ring`] makes one of N rotated copies of a tile.
 
 use serde::{Deserialize, Serialize};
+
+pub mod assembly;
+pub mod ring;
 
 use crate::circuit::assemble::Led;
 use crate::mesh::Mesh;

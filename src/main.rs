@@ -34,6 +34,9 @@ enum Command {
     // `pcbend light MAP SHADER.lua ...`: light effects on a finished design (its help text is
     // that of `LightArgs`)
     Light(pcbend::light::LightArgs),
+    // `pcbend assemble MAP --copies N --axis A -o ASSEMBLY.json`: N rotated copies of a tile as
+    // one object for `pcbend light`
+    Assemble(pcbend::light::assemble::AssembleArgs),
 }
 
 /// The main command: `pcbend MESH -o BOARD ...`.
@@ -116,6 +119,7 @@ fn main() -> ExitCode {
     };
     let code = match cli.command {
         Some(Command::Light(args)) => pcbend::light::run_args(&args),
+        Some(Command::Assemble(args)) => pcbend::light::assemble::run_args(&args),
         None => make_board(cli.board),
     };
     ExitCode::from(code.clamp(0, 255) as u8)

@@ -1,12 +1,15 @@
 //! The LED map (`<board>.leds.json`) as the light tools use it: the file's schema is
 //! [`crate::ledmap`]'s (one set of types for writer and reader); this adds validation and
-//! the per-face adjacency the geodesics need.
+//! the per-face adjacency the geodesics need. An assembly file (`pcbend-assembly-1`, told
+//! apart by its `format` key) loads as the same [`LedMap`]: its parts' maps joined by
+//! [`crate::ledmap::assembly::union`], one LED sequence over the whole object.
 
 use glam::Vec3;
 use std::collections::HashMap;
 use std::path::Path;
 
 use super::LightError;
+use crate::ledmap::assembly::{self, AssemblyFile, PartInfo, Placed};
 pub use crate::ledmap::{LedMapFile, MapLed as Led, MapMesh};
 
 /// What a file passed as the LED map is, when it is not one: pcbend's CSV map, a board, a
@@ -58,8 +61,12 @@ pub struct LedMap {
     pub color_order: String,
     /// Per face, the neighbouring faces sharing an edge (up to 3).
     pub adjacency: Vec<Vec<usize>>,
-    /// The board's current limit from its power budget, A (maps written by pcbend).
+    /// The board's current limit from its power budget, A (maps written by pcbend); of an
+    /// assembly, the sum of its parts' limits.
     pub limit_a: Option<f64>,
+    /// The boards the LEDs are on, in sequence order: one for an LED map, one per part for
+    /// an assembly (its LEDs, controller channel and current limit).
+    pub parts: Vec<PartInfo>,
 }
 
 impl LedMap {
@@ -72,6 +79,14 @@ impl LedMap {
         };
         let bytes = std::fs::read(path).map_err(|e| fail(e.to_string()))?;
         let text = String::from_utf8_lossy(&bytes);
+        if assembly::is_assembly(&text) {
+            let asm = AssemblyFile::parse(&text).map_err(fail)?;
+            let dir = path.parent().unwrap_or(Path::new(""));
+            return Self::from_assembly(&asm, dir).map_err(|e| match e {
+                LightError::Input { msg, .. } => fail(msg),
+                other => other,
+            });
+        }
         if let Some(hint) = wrong_file_hint(path, &text) {
             return Err(fail(hint));
         }
@@ -79,6 +94,76 @@ impl LedMap {
             LightError::Input { msg, .. } => fail(msg),
             other => other,
         })
+    }
+
+    /// Loads an assembly's parts (their `map` paths relative to `dir`) and joins them into
+    /// one map. A part that is itself an assembly is refused (one level only).
+    pub fn from_assembly(asm: &AssemblyFile, dir: &Path) -> Result<Self, LightError> {
+        let bad = |msg: String| LightError::Input {
+            path: "<assembly>".into(),
+            msg,
+        };
+        // each distinct file read once (the copies of a tile share it)
+        let mut files = std::collections::BTreeMap::<String, LedMapFile>::new();
+        let mut rigid = Vec::with_capacity(asm.parts.len());
+        for (k, part) in asm.parts.iter().enumerate() {
+            let at = part
+                .transform
+                .rigid()
+                .map_err(|e| bad(format!("part {k}: {e}")))?;
+            rigid.push(at);
+            if files.contains_key(&part.map) {
+                continue;
+            }
+            let p = dir.join(&part.map);
+            let within = |msg: String| bad(format!("part {k} ({}): {msg}", p.display()));
+            let text = std::fs::read(&p).map_err(|e| within(e.to_string()))?;
+            let text = String::from_utf8_lossy(&text);
+            if assembly::is_assembly(&text) {
+                return Err(within(
+                    "an assembly cannot be a part of another: list its parts here instead".into(),
+                ));
+            }
+            if let Some(hint) = wrong_file_hint(&p, &text) {
+                return Err(within(hint));
+            }
+            let m = Self::parse(&text).map_err(|e| match e {
+                LightError::Input { msg, .. } => within(msg),
+                other => other,
+            })?;
+            files.insert(
+                part.map.clone(),
+                LedMapFile {
+                    format: crate::ledmap::FORMAT.into(),
+                    units: "mm".into(),
+                    color_order: m.color_order,
+                    limit_a: m.limit_a,
+                    leds: m.leds,
+                    mesh: m.mesh,
+                },
+            );
+        }
+        let placed: Vec<Placed> = (asm.parts.iter().zip(&rigid))
+            .map(|(part, &at)| Placed {
+                map: &files[&part.map],
+                at,
+                channel: part.channel,
+            })
+            .collect();
+        let u = assembly::union(&placed).map_err(bad)?;
+        let mut map = Self::from_parts(u.map.leds, u.map.mesh, u.map.color_order).map_err(bad)?;
+        map.limit_a = u.map.limit_a;
+        map.parts = u.parts;
+        Ok(map)
+    }
+
+    /// Each LED's controller channel (0 for a plain LED map).
+    pub fn channels(&self) -> Vec<usize> {
+        let mut c = vec![0; self.leds.len()];
+        for p in &self.parts {
+            c[p.leds.clone()].fill(p.channel);
+        }
+        c
     }
 
     /// Parses and validates map JSON text.
@@ -103,6 +188,7 @@ impl LedMap {
         }
         let mut map = Self::from_parts(leds, raw.mesh, raw.color_order).map_err(bad)?;
         map.limit_a = raw.limit_a;
+        map.parts[0].limit_a = raw.limit_a;
         Ok(map)
     }
 
@@ -146,12 +232,18 @@ impl LedMap {
                 }
             }
         }
+        let parts = vec![PartInfo {
+            leds: 0..leds.len(),
+            channel: 0,
+            limit_a: None,
+        }];
         Ok(Self {
             leds,
             mesh,
             color_order,
             adjacency,
             limit_a: None,
+            parts,
         })
     }
 

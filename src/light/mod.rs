@@ -8,11 +8,13 @@
 //! Colour order: the LEDs are GRB on the wire, but the DDP and Adalight receivers (WLED, FastLED
 //! sketches) expect RGB and reorder themselves, so all outputs send RGB.
 
+pub mod assemble;
 pub mod export;
 pub mod geodesic;
 pub mod map;
 pub mod output;
 pub mod render;
+pub mod routes;
 pub mod shader;
 
 pub use export::{csv, pixelblaze_json, wled_ledmap};
@@ -139,7 +141,8 @@ fn parse_nonneg(s: &str) -> Result<f64, String> {
                   combined with any mode; the shader may be omitted when only exporting."
 )]
 pub struct LightArgs {
-    /// LED map written by pcbend (`<board>.leds.json`).
+    /// LED map written by pcbend (`<board>.leds.json`), or an assembly of several
+    /// (`pcbend assemble`, format pcbend-assembly-1).
     pub map: PathBuf,
     /// Lua shader defining `function shade(led, t) return r, g, b end`.
     pub shader: Option<PathBuf>,
@@ -165,13 +168,18 @@ pub struct LightArgs {
     /// Preview camera: front|back|left|right|top|bottom|iso (also the WLED export projection).
     #[arg(long, default_value_t = PreviewOptions::default().view)]
     pub view: View,
-    /// Stream DDP to HOST[:PORT].
+    /// Stream DDP to HOST[:PORT]; repeatable (see `routes`).
     #[arg(
         long,
-        value_name = "HOST[:PORT]",
-        help = format!("Stream DDP to HOST[:PORT] (default port {})", output::DDP_PORT)
+        value_name = "[WHICH=]HOST[:PORT]",
+        help = format!(
+            "Stream DDP to HOST[:PORT] (default port {}). Repeat for several destinations: one per \
+             channel of an assembly, or WHICH=HOST with WHICH = A-B (LEDs A..B) or chN (channel N); \
+             each gets its LEDs with offsets from 0",
+            output::DDP_PORT
+        )
     )]
-    pub ddp: Option<String>,
+    pub ddp: Vec<String>,
     /// Stream Adalight frames to a serial port.
     #[arg(long, value_name = "PORT")]
     pub serial: Option<String>,
@@ -296,6 +304,9 @@ pub struct LiveOptions {
     /// Each LED's channel currents at full brightness (A), for the current limit; empty: the
     /// default 20 mA per channel.
     pub channel_amps: Vec<[f64; 3]>,
+    /// Limits of ranges of LEDs besides `max_current` (A): each board of an assembly under
+    /// its own power budget.
+    pub part_limits: Vec<(std::ops::Range<usize>, f64)>,
 }
 
 impl Default for LiveOptions {
@@ -306,6 +317,7 @@ impl Default for LiveOptions {
             brightness: 1.0,
             max_current: None,
             channel_amps: Vec::new(),
+            part_limits: Vec::new(),
         }
     }
 }
@@ -325,6 +337,18 @@ pub fn current_limit(
         (Some(a), _) => Ok(Some(a)),
         (None, b) => Ok(b),
     }
+}
+
+/// Each board's own limit when the map is an assembly of several (each board has its own
+/// feed and connector, so the sum alone would let one board draw the others' share); none
+/// with `--over-limit`, where the user takes the boards' ratings on themselves.
+pub fn part_limits(map: &LedMap, over_limit: bool) -> Vec<(std::ops::Range<usize>, f64)> {
+    if over_limit || map.parts.len() < 2 {
+        return Vec::new();
+    }
+    (map.parts.iter())
+        .filter_map(|p| p.limit_a.map(|l| (p.leds.clone(), l)))
+        .collect()
 }
 
 /// Set by Ctrl-C (SIGINT) while the live loop runs.
@@ -381,12 +405,11 @@ pub fn run_live(
             eprintln!("pcbend light: {}", msg.as_deref().unwrap_or(""));
         }
         last_msg = msg;
-        let rgb = output::encode_rgb_with(
-            &colors,
-            opts.brightness,
-            opts.max_current,
-            &opts.channel_amps,
-        );
+        let mut limits = opts.part_limits.clone();
+        if let Some(m) = opts.max_current {
+            limits.push((0..colors.len(), m));
+        }
+        let rgb = output::encode_rgb_limited(&colors, opts.brightness, &limits, &opts.channel_amps);
         for (name, sink) in sinks.iter_mut() {
             sink.send(&rgb).map_err(|e| LightError::Output {
                 path: name.clone(),
@@ -426,7 +449,7 @@ fn run(a: &LightArgs) -> Result<(), LightError> {
     }
     let exporting =
         a.export_pixelblaze.is_some() || a.export_csv.is_some() || a.export_wled.is_some();
-    let live = a.ddp.is_some() || a.serial.is_some() || a.duration.is_some();
+    let live = !a.ddp.is_empty() || a.serial.is_some() || a.duration.is_some();
     let Some(shader_path) = &a.shader else {
         if exporting && !live && a.preview.is_none() && a.frames.is_none() {
             return Ok(());
@@ -470,9 +493,13 @@ fn run(a: &LightArgs) -> Result<(), LightError> {
         // refuse an over-limit current before any device is opened
         let max_current = current_limit(a.max_current, map.limit_a, a.over_limit)?;
         let mut sinks: Vec<(String, Box<dyn FrameSink>)> = Vec::new();
-        if let Some(t) = &a.ddp {
-            let s = DdpSender::connect(t).map_err(|e| LightError::Output {
-                path: format!("ddp://{t}"),
+        let (routes, warnings) = routes::plan(&a.ddp, &map).map_err(LightError::Usage)?;
+        for w in warnings {
+            eprintln!("pcbend light: warning: {w}");
+        }
+        for r in &routes {
+            let s = routes::RoutedDdp::connect(r).map_err(|e| LightError::Output {
+                path: format!("ddp://{}", r.host),
                 msg: e.to_string(),
             })?;
             sinks.push((format!("ddp://{}", s.target()), Box::new(s)));
@@ -490,6 +517,7 @@ fn run(a: &LightArgs) -> Result<(), LightError> {
             brightness: a.brightness,
             max_current,
             channel_amps: map.channel_amps(),
+            part_limits: part_limits(&map, a.over_limit),
         };
         run_live(&mut shader, &mut sinks, &opts)?;
     } else if a.preview.is_none() && (a.frames.is_some() || !exporting) {

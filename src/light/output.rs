@@ -6,6 +6,7 @@
 
 use std::io::{self, Write};
 use std::net::{SocketAddr, ToSocketAddrs, UdpSocket};
+use std::ops::Range;
 
 /// Current per colour channel at full brightness (A) assumed for maps that carry no
 /// per-LED figures; ≈ 60 mA per LED at full white (a WS2812B's commonly quoted maximum).
@@ -35,11 +36,28 @@ pub fn encode_rgb_with(
     max_current: Option<f64>,
     amps: &[[f64; 3]],
 ) -> Vec<u8> {
+    let limits: Vec<(Range<usize>, f64)> = max_current
+        .map(|m| (0..colors.len(), m))
+        .into_iter()
+        .collect();
+    encode_rgb_limited(colors, brightness, &limits, amps)
+}
+
+/// [`encode_rgb_with`] under several limits at once, each `(LEDs, amps)`: the whole frame is
+/// scaled by the tightest one, so the picture keeps its balance while every range of LEDs
+/// (the whole object, and each board of an assembly on its own feed) stays under its limit.
+pub fn encode_rgb_limited(
+    colors: &[[f32; 3]],
+    brightness: f64,
+    limits: &[(Range<usize>, f64)],
+    amps: &[[f64; 3]],
+) -> Vec<u8> {
     let b = brightness.clamp(0.0, 1.0);
     let mut scale = b;
-    if let Some(max) = max_current {
-        let per = |i: usize| amps.get(i).copied().unwrap_or([AMPS_PER_CHANNEL; 3]);
-        let full: f64 = (colors.iter().enumerate())
+    let per = |i: usize| amps.get(i).copied().unwrap_or([AMPS_PER_CHANNEL; 3]);
+    for (range, max) in limits {
+        let full: f64 = (range.clone())
+            .filter_map(|i| colors.get(i).map(|c| (i, c)))
             .map(|(i, c)| {
                 let a = per(i);
                 (0..3)
@@ -48,8 +66,8 @@ pub fn encode_rgb_with(
             })
             .sum();
         let amps = full * b;
-        if amps > max && amps > 0.0 {
-            scale = b * (max.max(0.0) / amps);
+        if amps > *max && amps > 0.0 {
+            scale = scale.min(b * (max.max(0.0) / amps));
         }
     }
     colors

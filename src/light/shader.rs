@@ -244,12 +244,20 @@ fn build_globals(lua: &Lua, map: &LedMap, geo: Rc<Geodesic>) -> mlua::Result<Vec
 
     let leds_t = lua.create_table()?;
     let mut leds = Vec::with_capacity(map.leds.len());
+    let mut part = vec![0usize; map.leds.len()];
+    for (k, p) in map.parts.iter().enumerate() {
+        part[p.leds.clone()].fill(k);
+    }
+    let channel = map.channels();
     for l in &map.leds {
-        let t = lua.create_table_with_capacity(0, 6)?;
+        let t = lua.create_table_with_capacity(0, 8)?;
         t.raw_set("index", l.index)?;
         t.raw_set("face", l.face)?;
         t.raw_set("patch", l.patch)?;
         t.raw_set("reference", l.reference.as_str())?;
+        // the board (part of an assembly) it is on, and that board's controller channel
+        t.raw_set("part", part[l.index])?;
+        t.raw_set("channel", channel[l.index])?;
         t.raw_set("position", vec_table(lua, l.position)?)?;
         t.raw_set("normal", vec_table(lua, l.normal)?)?;
         leds_t.raw_set(l.index, &t)?;
