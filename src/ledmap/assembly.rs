@@ -243,21 +243,29 @@ fn r3(v: DVec3) -> [f64; 3] {
     v.to_array().map(crate::geom::round_nm)
 }
 
-/// Vertices on the mesh boundary (on an edge with one face), as a mask.
-pub fn boundary_vertices(mesh: &MapMesh) -> Vec<bool> {
+/// The mesh's boundary edges (those of one face), directed as that face runs them, in face
+/// order.
+pub fn boundary_edges(mesh: &MapMesh) -> Vec<(usize, usize)> {
     let mut count = std::collections::BTreeMap::<(usize, usize), usize>::new();
-    for f in &mesh.faces {
-        for k in 0..3 {
-            let (a, b) = (f[k], f[(k + 1) % 3]);
-            *count.entry((a.min(b), a.max(b))).or_default() += 1;
-        }
+    let directed = || {
+        mesh.faces
+            .iter()
+            .flat_map(|f| (0..3).map(move |k| (f[k], f[(k + 1) % 3])))
+    };
+    for (a, b) in directed() {
+        *count.entry((a.min(b), a.max(b))).or_default() += 1;
     }
+    directed()
+        .filter(|&(a, b)| count[&(a.min(b), a.max(b))] == 1)
+        .collect()
+}
+
+/// Vertices on the mesh boundary, as a mask.
+pub fn boundary_vertices(mesh: &MapMesh) -> Vec<bool> {
     let mut on = vec![false; mesh.vertices.len()];
-    for ((a, b), n) in count {
-        if n == 1 {
-            on[a] = true;
-            on[b] = true;
-        }
+    for (a, b) in boundary_edges(mesh) {
+        on[a] = true;
+        on[b] = true;
     }
     on
 }

@@ -70,21 +70,9 @@ pub struct Ring {
 /// in a broken hand-made mesh) are left out.
 pub fn boundary_loops(mesh: &MapMesh) -> Vec<Vec<usize>> {
     use std::collections::{BTreeMap, BTreeSet};
-    let mut count = BTreeMap::<(usize, usize), usize>::new();
-    for f in &mesh.faces {
-        for k in 0..3 {
-            let (a, b) = (f[k], f[(k + 1) % 3]);
-            *count.entry((a.min(b), a.max(b))).or_default() += 1;
-        }
-    }
     let mut next = BTreeMap::<usize, Vec<usize>>::new();
-    for f in &mesh.faces {
-        for k in 0..3 {
-            let (a, b) = (f[k], f[(k + 1) % 3]);
-            if count[&(a.min(b), a.max(b))] == 1 {
-                next.entry(a).or_default().push(b);
-            }
-        }
+    for (a, b) in super::assembly::boundary_edges(mesh) {
+        next.entry(a).or_default().push(b);
     }
     let mut used = BTreeSet::<(usize, usize)>::new();
     let mut loops = Vec::new();

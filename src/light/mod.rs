@@ -2,7 +2,8 @@
 //! animated GIF, stream them live (DDP over UDP, Adalight over serial) with live reload, and
 //! export position maps for Pixelblaze, WLED and spreadsheets.
 //!
-//! Entry point: [`run_cli`]. The pieces are usable directly: [`LedMap`], [`Shader`],
+//! Entry point: [`run_cli`]; `pcbend assemble` is [`assemble`] (an assembly of several maps
+//! loads as one [`LedMap`]; [`routes`] splits its sequence over several DDP destinations). The pieces are usable directly: [`LedMap`], [`Shader`],
 //! [`Geodesic`], [`Preview`]/[`write_gif`], [`ddp_packets`], [`adalight_frame`], [`encode_rgb`].
 //!
 //! Colour order: the LEDs are GRB on the wire, but the DDP and Adalight receivers (WLED, FastLED
