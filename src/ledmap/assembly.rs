@@ -204,15 +204,16 @@ impl AssemblyFile {
     }
 }
 
-/// True when JSON text names the assembly format (how `pcbend light` tells an assembly from
-/// an LED map: by its `format` key, not its file name).
+/// True when JSON text names an assembly format, this one or another version (how `pcbend
+/// light` tells an assembly from an LED map: by its `format` key, not its file name; another
+/// version then fails in [`AssemblyFile::parse`] saying which one this pcbend reads).
 pub fn is_assembly(text: &str) -> bool {
     #[derive(Deserialize)]
     struct Head {
         #[serde(default)]
         format: String,
     }
-    serde_json::from_str::<Head>(text).is_ok_and(|h| h.format == FORMAT)
+    serde_json::from_str::<Head>(text).is_ok_and(|h| h.format.starts_with("pcbend-assembly"))
 }
 
 /// A part as the union places it: its map (LEDs in chain order, indices 0..n−1), where it
@@ -428,7 +429,13 @@ mod tests {
         assert_eq!(AssemblyFile::parse(&a.json()).unwrap(), a);
         assert!(!is_assembly(r#"{"format":"pcbend-ledmap-2","leds":[]}"#));
         assert!(AssemblyFile::parse(r#"{"format":"pcbend-assembly-1","parts":[]}"#).is_err());
-        assert!(AssemblyFile::parse(&text.replace("-1\"", "-7\"")).is_err());
+        let v7 = text.replace("-1\"", "-7\"");
+        assert!(is_assembly(&v7));
+        assert!(
+            AssemblyFile::parse(&v7)
+                .unwrap_err()
+                .contains("reads pcbend-assembly-1")
+        );
     }
 
     #[test]

@@ -172,6 +172,12 @@ impl LedMap {
             path: "<map>".into(),
             msg,
         };
+        if assembly::is_assembly(text) {
+            return Err(bad(
+                "this is an assembly: load it from its file (LedMap::load), its parts are relative to it"
+                    .into(),
+            ));
+        }
         let raw = LedMapFile::parse(text).map_err(bad)?;
         let mut leds = raw.leds;
         leds.sort_by_key(|l| l.index);
