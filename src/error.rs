@@ -80,6 +80,9 @@ impl Error {
                 | UnfoldError::FaceTooSmall { .. }
                 | UnfoldError::TooLarge { .. } => exit::INCOMPATIBLE,
             },
+            Error::Support(SupportError::ShellOnOpenMesh | SupportError::BadOption(_)) => {
+                exit::USAGE
+            }
             Error::Support(_) => exit::INCOMPATIBLE,
             Error::Circuit(_) => exit::INCOMPATIBLE,
             Error::Write(_) => exit::OUTPUT,

@@ -114,7 +114,7 @@ pub fn pcbway_bom(b: &Board) -> String {
 }
 
 /// The order parameters a maker types into a fab's order form, and what the files assume.
-pub fn order_notes(b: &Board, rules: &DesignRules, stem: &str) -> String {
+pub fn order_notes(b: &Board, rules: &DesignRules, stem: &str, assembly: &str) -> String {
     let bb = b.bbox();
     let size = bb.max - bb.min;
     let mut kinds: BTreeMap<(String, String, bool), usize> = BTreeMap::new();
@@ -171,6 +171,7 @@ pub fn order_notes(b: &Board, rules: &DesignRules, stem: &str) -> String {
           KiBot's table; SK6805-EC15 0, assuming JLC's C2890035 model is drawn like KiCad 9's \
           footprint, pad 1 bottom left): confirm it in JLC's placement preview, where the \
           LED's GND corner mark must sit on the footprint's silkscreen corner mark.\n";
+    s += assembly;
     s
 }
 
@@ -179,6 +180,7 @@ pub fn write_package(
     board_path: &Path,
     b: &Board,
     rules: &DesignRules,
+    assembly: &str,
     dir: &Path,
 ) -> Result<Vec<PathBuf>, CliError> {
     let fail = |m: String| CliError::Failed {
@@ -257,7 +259,10 @@ pub fn write_package(
         (format!("{stem}-cpl-jlcpcb.csv"), jlc_cpl(b)),
         (format!("{stem}-bom-pcbway.csv"), pcbway_bom(b)),
         (format!("{stem}-cpl-pcbway.csv"), pcbway_cpl(b)),
-        (format!("{stem}-order.txt"), order_notes(b, rules, &stem)),
+        (
+            format!("{stem}-order.txt"),
+            order_notes(b, rules, &stem, assembly),
+        ),
     ] {
         package.push((dir.join(name), text.into_bytes()));
     }

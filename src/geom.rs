@@ -1,8 +1,9 @@
 //! Small 2D geometry kernel: robust orientation, segment and convex-polygon distances,
-//! line offsets. Accept/reject decisions (do two pieces of board touch?) use Shewchuk's
+//! line offsets, and the few 3D queries the support needs (ray and point against a triangle).
+//! Accept/reject decisions (do two pieces of board touch?) use Shewchuk's
 //! adaptive predicates through the `robust` crate so they are exact for the given doubles.
 
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 
 /// Sign of the turn a→b→c: > 0 counter-clockwise, < 0 clockwise, 0 collinear (exact).
 pub fn orient(a: DVec2, b: DVec2, c: DVec2) -> f64 {
@@ -310,4 +311,48 @@ mod tests {
             proptest::prop_assert!(offset_triangle(t, [r * over; 3]).is_none());
         }
     }
+}
+
+/// Distance along the ray `o + t·d` (`d` need not be unit) to triangle `tri`, if it hits it
+/// at some `t > t_min` (Möller–Trumbore; edges count as hits).
+pub fn ray_triangle(o: DVec3, d: DVec3, tri: [DVec3; 3], t_min: f64) -> Option<f64> {
+    let (e1, e2) = (tri[1] - tri[0], tri[2] - tri[0]);
+    let p = d.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-15 * e1.length() * e2.length() * d.length() {
+        return None;
+    }
+    let s = o - tri[0];
+    let u = s.dot(p) / det;
+    let q = s.cross(e1);
+    let v = d.dot(q) / det;
+    let eps = 1e-12;
+    if u < -eps || v < -eps || u + v > 1.0 + eps {
+        return None;
+    }
+    let t = e2.dot(q) / det;
+    (t > t_min).then_some(t)
+}
+
+/// Distance from point `p` to triangle `tri` (3D).
+pub fn point_triangle_distance(p: DVec3, tri: [DVec3; 3]) -> f64 {
+    let [a, b, c] = tri;
+    let n = (b - a).cross(c - a);
+    let nl = n.length();
+    if nl > 0.0 {
+        let nn = n / nl;
+        let q = p - nn * (p - a).dot(nn);
+        let inside = [(a, b), (b, c), (c, a)]
+            .iter()
+            .all(|&(u, v)| (v - u).cross(q - u).dot(nn) >= 0.0);
+        if inside {
+            return (p - q).length();
+        }
+    }
+    let seg = |u: DVec3, v: DVec3| {
+        let d = v - u;
+        let t = ((p - u).dot(d) / d.length_squared().max(1e-300)).clamp(0.0, 1.0);
+        (p - (u + d * t)).length()
+    };
+    seg(a, b).min(seg(b, c)).min(seg(c, a))
 }

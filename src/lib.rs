@@ -22,6 +22,7 @@
 //! strings them together for the CLI. `docs/ARCHITECTURE.md` has the same picture, the data
 //! between the stages, who owns what, and where to add an output or a module type.
 
+pub mod assembly;
 pub mod board;
 pub mod circuit;
 pub mod error;

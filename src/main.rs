@@ -66,6 +66,9 @@ struct BoardArgs {
     /// Shell thickness of the support for open meshes, mm.
     #[arg(long, default_value_t = SupportOptions::default().thickness)]
     support_thickness: f64,
+    /// Hollow a closed mesh's support, with a wall of at least this many mm (less plastic and print time).
+    #[arg(long, value_name = "MM", allow_negative_numbers = true)]
+    support_shell: Option<f64>,
     /// Write the run report as JSON.
     #[arg(long, value_name = "FILE.json")]
     report: Option<PathBuf>,
@@ -132,6 +135,7 @@ fn make_board(cli: BoardArgs) -> i32 {
     cfg.unfold.fab_margin = cli.fab_margin;
     cfg.support = cli.support.clone();
     cfg.support_thickness = cli.support_thickness;
+    cfg.support_shell = cli.support_shell;
     cfg.report = cli.report.clone();
     cfg.dump_stages = cli.dump_stages.clone();
     cfg.drc = cli.drc;

@@ -22,6 +22,8 @@ pub struct Config {
     pub unfold: UnfoldOptions,
     pub support: Option<PathBuf>,
     pub support_thickness: f64,
+    /// Hollow a closed support with this wall (mm); None = solid.
+    pub support_shell: Option<f64>,
     pub report: Option<PathBuf>,
     pub dump_stages: Option<PathBuf>,
     pub drc: bool,
@@ -49,6 +51,7 @@ impl Default for Config {
             unfold: UnfoldOptions::default(),
             support: None,
             support_thickness: SupportOptions::default().thickness,
+            support_shell: None,
             report: None,
             dump_stages: None,
             drc: false,
@@ -362,6 +365,18 @@ pub fn check_options(cfg: &Config) -> Result<(), Error> {
             cfg.support_thickness
         )));
     }
+    if let Some(w) = cfg.support_shell {
+        if !(w.is_finite() && w > 0.0) {
+            return Err(Error::Options(format!(
+                "--support-shell must be a positive number of mm, got {w}"
+            )));
+        }
+        if cfg.support.is_none() {
+            return Err(Error::Options(
+                "--support-shell hollows the support: it needs --support FILE.stl".into(),
+            ));
+        }
+    }
     if let Some(sp) = cfg.solve.spacing
         && !(sp.is_finite() && sp > 0.0 && sp < 1000.0)
     {
@@ -395,7 +410,7 @@ pub fn compute(
     name: &str,
     cfg: &Config,
     warnings: &mut Vec<String>,
-) -> Result<(Design, Option<crate::support::TriMesh>, StageSeconds), Error> {
+) -> Result<(Design, Option<crate::support::Support>, StageSeconds), Error> {
     let mut secs = StageSeconds::default();
     let t = Instant::now();
     let mut d = design(mesh, name, cfg)?;
@@ -411,6 +426,9 @@ pub fn compute(
             }
             r => r?,
         }
+    }
+    if d.circuit.is_none() {
+        crate::assembly::number_faces(&mut d.board, &d.sheet);
     }
     secs.circuit = t.elapsed().as_secs_f64();
     let t = Instant::now();
@@ -437,9 +455,9 @@ pub fn compute(
     let t = Instant::now();
     let support = match &cfg.support {
         Some(_) => {
-            let (m, w) = build_support(&d, cfg)?;
-            warnings.extend(w);
-            Some(m)
+            let s = build_support(&d, cfg)?;
+            warnings.extend(s.warnings.iter().cloned());
+            Some(s)
         }
         None => None,
     };
@@ -484,11 +502,9 @@ fn reroot_connector(
     Ok(d2)
 }
 
-/// The chamfered support of the design's mesh (every hinge edge bevelled by its rigid width).
-fn build_support(
-    d: &Design,
-    cfg: &Config,
-) -> Result<(crate::support::TriMesh, Vec<String>), Error> {
+/// The chamfered support of the design's mesh (every hinge edge bevelled by its rigid width),
+/// with every face's number engraved and a pocket under each connector.
+fn build_support(d: &Design, cfg: &Config) -> Result<crate::support::Support, Error> {
     let hinges: Vec<SupportHinge> = (d.sheet.patches.iter())
         .flat_map(|p| &p.hinges)
         .map(|h| SupportHinge {
@@ -496,12 +512,15 @@ fn build_support(
             rigid_width: cfg.unfold.hinge.rigid_width(h.kind),
         })
         .collect();
-    Ok(crate::support::build_support(
-        &d.mesh,
-        &hinges,
-        &SupportOptions {
-            thickness: cfg.support_thickness,
-        },
+    let opts = SupportOptions {
+        thickness: cfg.support_thickness,
+        shell: cfg.support_shell,
+        labels: crate::assembly::face_labels(&d.mesh, &d.sheet),
+        pockets: crate::assembly::pockets(d, cfg.unfold.board_thickness)?,
+        ..SupportOptions::default()
+    };
+    Ok(crate::support::build_assembly_support(
+        &d.mesh, &hinges, &opts,
     )?)
 }
 
@@ -555,9 +574,22 @@ pub fn run(cfg: &Config) -> Result<Report, Error> {
     rep.seconds.fill = secs.fill;
     rep.seconds.support = secs.support;
     report_of(&d, cfg, &mut rep);
+    rep.support = support.as_ref().map(|s| crate::report::SupportSummary {
+        triangles: s.mesh.triangles.len(),
+        volume_mm3: s.mesh.signed_volume(),
+        shell: cfg.support_shell,
+        labels: s.labels.len(),
+        pockets: (s.pockets.iter())
+            .map(|p| crate::report::PocketSummary {
+                face: p.face,
+                channel: p.channel,
+                depth: p.depth,
+            })
+            .collect(),
+    });
 
     let t = Instant::now();
-    let files = output_files(&d, cfg, support.as_ref(), &name)?;
+    let files = output_files(&d, cfg, support.as_ref().map(|s| &s.mesh), &name)?;
     crate::output::write_all(&files)?;
     rep.outputs
         .extend(files.iter().map(|(p, _)| p.display().to_string()));
@@ -571,7 +603,9 @@ pub fn run(cfg: &Config) -> Result<Report, Error> {
     }
     if let Some(dir) = &cfg.fab {
         let t = Instant::now();
-        let files = crate::fab::write_package(&cfg.output, &d.board, &cfg.unfold.hinge.rules, dir)?;
+        let hint = crate::assembly::fold_order(&d.mesh, &d.sheet, support.as_ref());
+        let files =
+            crate::fab::write_package(&cfg.output, &d.board, &cfg.unfold.hinge.rules, &hint, dir)?;
         rep.outputs
             .extend(files.iter().map(|p| p.display().to_string()));
         rep.seconds.fab = t.elapsed().as_secs_f64();

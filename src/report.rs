@@ -47,6 +47,27 @@ pub struct Seconds {
     pub fab: f64,
 }
 
+/// One connector pocket of the support and where its cable goes.
+#[derive(Clone, Debug, Serialize)]
+pub struct PocketSummary {
+    pub face: usize,
+    pub channel: crate::support::Channel,
+    /// Depth of a blind pocket, mm (None when it goes through).
+    pub depth: Option<f64>,
+}
+
+/// The support solid: its size, its shell, its engraved face numbers and pockets.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct SupportSummary {
+    pub triangles: usize,
+    pub volume_mm3: f64,
+    /// Wall of a hollow closed support, mm (None: solid, or an open surface's shell).
+    pub shell: Option<f64>,
+    /// Faces with their number engraved.
+    pub labels: usize,
+    pub pockets: Vec<PocketSummary>,
+}
+
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct Report {
     pub input: String,
@@ -69,6 +90,8 @@ pub struct Report {
     pub slabs: Option<crate::slabs::SlabReport>,
     pub outputs: Vec<String>,
     pub drc: Option<DrcSummary>,
+    /// The support STL: size and what was built into it (with --support).
+    pub support: Option<SupportSummary>,
     pub leds: Option<Leds>,
     pub failures: Option<Failures>,
     pub warnings: Vec<String>,
@@ -112,6 +135,33 @@ impl Report {
                 "\n  power: full white {:.2} A, limit {:.2} A ({}), worst drop {:.2} V, worst hinge {:.2} A, up to {:.0} fps",
                 p.full_white_a, p.limit_a, p.limited_by, p.worst_drop_v, p.worst_hinge_a, p.fps_max
             );
+        }
+        if let Some(sp) = &self.support {
+            s += &format!(
+                "\n  support: {} triangles, {:.1} cm³{}, {} face numbers engraved",
+                sp.triangles,
+                sp.volume_mm3 / 1000.0,
+                sp.shell
+                    .map(|w| format!(" (hollow, {w} mm wall)"))
+                    .unwrap_or_default(),
+                sp.labels
+            );
+            for p in &sp.pockets {
+                let way = match p.channel {
+                    crate::support::Channel::Back => "cable out the back".to_string(),
+                    crate::support::Channel::Through { exit_face } => {
+                        format!("cable through to face {exit_face}")
+                    }
+                    crate::support::Channel::Hollow { exit_face: Some(f) } => {
+                        format!("cable through the hollow to face {f}")
+                    }
+                    crate::support::Channel::Hollow { exit_face: None } => {
+                        "cable into the hollow".to_string()
+                    }
+                    crate::support::Channel::Blind => "blind".to_string(),
+                };
+                s += &format!("; connector pocket on face {} ({way})", p.face);
+            }
         }
         if let Some(d) = &self.drc {
             s += &format!(

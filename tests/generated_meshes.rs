@@ -47,7 +47,10 @@ fn check(mesh: pcbend::mesh::Mesh, label: &str, h: Heuristic) {
     let (s, _) = pcbend::support::build_support(
         &d.mesh,
         &hinges,
-        &pcbend::support::SupportOptions { thickness: 2.0 },
+        &pcbend::support::SupportOptions {
+            thickness: 2.0,
+            ..Default::default()
+        },
     )
     .unwrap_or_else(|e| panic!("{label}: support: {e}"));
     s.check_closed_manifold()

@@ -271,9 +271,10 @@ fn add_hinge_copper(
     }
 }
 
-/// Bottom silkscreen: the LEDs of each face of patch `p` in chain order, as contiguous runs
-/// of chain indices (the chain visits a face once per sub-chain), so a folded board can be
-/// checked against the LED map.
+/// Bottom silkscreen: every face of patch `p` gets its number (the one engraved on the
+/// support, [`crate::assembly::face_note`]) and the LEDs it carries in chain order, as
+/// contiguous runs of chain indices (the chain visits a face once per sub-chain), so a folded
+/// board can be checked against the LED map.
 fn add_face_labels(board: &mut Board, p: &Patch, leds: &[Led]) {
     for f in &p.faces {
         let on: Vec<usize> = leds
@@ -281,10 +282,6 @@ fn add_face_labels(board: &mut Board, p: &Patch, leds: &[Led]) {
             .filter(|l| l.face == f.face)
             .map(|l| l.index + 1)
             .collect();
-        let c = (f.trimmed[0] + f.trimmed[1] + f.trimmed[2]) / 3.0;
-        if on.is_empty() {
-            continue;
-        }
         let mut runs: Vec<(usize, usize)> = Vec::new();
         for &i in &on {
             match runs.last_mut() {
@@ -303,12 +300,7 @@ fn add_face_labels(board: &mut Board, p: &Patch, leds: &[Led]) {
             })
             .collect::<Vec<_>>()
             .join("\n");
-        board.silk_bottom.push(crate::board::Note {
-            text,
-            at: c,
-            size: 1.0,
-            angle: 0.0,
-        });
+        board.silk_bottom.push(crate::assembly::face_note(f, &text));
     }
 }
 

@@ -113,6 +113,10 @@ pub struct Part {
     /// A connector's current rating per pin, with its source.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pin_rating: Option<PinRating>,
+    /// How far a through-hole part's pins reach behind the board, with its source (the
+    /// support's pocket under it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tail: Option<PinTail>,
 }
 
 /// An addressable LED's electrical figures from its datasheet.
@@ -128,6 +132,24 @@ pub struct LedData {
     pub vdd_max: f64,
     /// Shortest data-low time that latches a frame, µs.
     pub reset_us: f64,
+}
+
+/// The pins of a through-hole part behind the board it sits on.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PinTail {
+    pub source: String,
+    /// Pin length below the part's body (which rests on the board's top), mm.
+    pub below_body: f64,
+    /// Solder on the tail's end, beyond the pin, mm.
+    pub solder: f64,
+}
+
+impl PinTail {
+    /// How far pins and solder reach behind a board `thickness` thick.
+    pub fn behind_board(&self, thickness: f64) -> f64 {
+        (self.below_body - thickness).max(0.0) + self.solder
+    }
 }
 
 /// Current one contact of a connector may carry, A.

@@ -437,7 +437,10 @@ impl Builder<'_> {
         best
     }
 
-    pub(crate) fn emit_face(&mut self, f: usize) -> Result<(), SupportError> {
+    /// The clipped polygon of face `f` (output ids, convex, counter-clockwise about its
+    /// normal, with every point other pieces put on its edges). Call after the corner
+    /// polygons registered their splits.
+    pub(crate) fn face_polygon(&mut self, f: usize) -> Result<Vec<usize>, SupportError> {
         let mesh = self.mesh;
         let mut poly: Vec<usize> = Vec::new();
         for k in 0..3 {
@@ -451,25 +454,44 @@ impl Builder<'_> {
             }
         }
         let poly = self.apply_splits(&dedup_cyclic(poly));
-        let normal = mesh.face_normal(f);
+        if !convex_ok(&self.verts, &poly, mesh.face_normal(f)) {
+            return Err(self.face_error(f));
+        }
+        Ok(poly)
+    }
+
+    fn face_error(&self, f: usize) -> SupportError {
         let (edge, needed) = self.blame_face(f);
-        let err = || SupportError::ChamferTooDeep {
+        SupportError::ChamferTooDeep {
             edge,
             needed_mm: needed,
             available_mm: 0.0,
-        };
-        if !convex_ok(&self.verts, &poly, normal) {
-            return Err(err());
+        }
+    }
+
+    /// Emits face `f` from its polygon: a fan, or with `holes` (loops of output ids inside
+    /// it) a constrained triangulation.
+    pub(crate) fn emit_face(
+        &mut self,
+        f: usize,
+        poly: &[usize],
+        holes: &[Vec<usize>],
+    ) -> Result<(), SupportError> {
+        let normal = self.mesh.face_normal(f);
+        if !holes.is_empty() {
+            return self
+                .emit_region(poly, holes, normal)
+                .map_err(|reason| SupportError::Feature { face: f, reason });
         }
         let tris = triangulate(
             &mut self.verts,
             &mut self.src,
-            &poly,
+            poly,
             normal,
             &[],
             Triangulation::STRICT,
         )
-        .ok_or_else(err)?;
+        .ok_or_else(|| self.face_error(f))?;
         self.tris.extend(tris);
         Ok(())
     }

@@ -27,7 +27,17 @@
 //!
 //! Open inputs become a shell: the chamfered surface outside, an un-chamfered copy offset
 //! inwards by about [`SupportOptions::thickness`] inside, and side walls along the boundary.
-//! Closed components of an otherwise open mesh stay solid.
+//! Closed components stay solid, or become hollow with [`SupportOptions::shell`] (a wall of
+//! at least that much everywhere: see [`shell::Offset::AtLeast`]).
+//!
+//! # Assembly features
+//! What the maker needs to put the board on ([`features`] plans them, [`holes`] builds them):
+//! a pocket under each connector for its pins and solder, with the cable's channel (through
+//! an open surface's shell to its back; straight through a closed solid to its far side), and
+//! every face's number engraved ([`glyph`]) upright as on the board's bottom silkscreen.
+//! Faces with holes are triangulated with their holes, and every hole gets walls to a floor
+//! or to the matching hole of another surface, so the result is still checked to be a closed
+//! 2-manifold.
 
 //!
 //! One part per file: [`bevel`] (the chamfered surface), [`shell`] (open surfaces), [`check`]
@@ -36,15 +46,20 @@
 
 mod bevel;
 mod check;
+mod features;
+mod glyph;
+mod holes;
+pub mod print;
 mod shell;
 mod stl;
 #[cfg(test)]
 mod tests;
 
 use crate::mesh::Mesh;
-use bevel::{Builder, Fan, vertex_normals};
+use bevel::{Builder, vertex_normals};
 use glam::DVec3;
 use shell::open_faces;
+use std::collections::BTreeMap;
 use std::io;
 use std::path::PathBuf;
 
@@ -58,16 +73,99 @@ pub struct SupportHinge {
     pub rigid_width: f64,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct SupportOptions {
     /// Shell thickness in mm, used for open meshes only.
     pub thickness: f64,
+    /// Hollow closed components with this wall (mm); None = solid.
+    pub shell: Option<f64>,
+    /// Clearance of the pockets around what goes into them, mm.
+    pub clearance: f64,
+    /// Face numbers to engrave.
+    pub labels: Vec<FaceLabel>,
+    /// Connector pockets (one per patch).
+    pub pockets: Vec<Pocket>,
 }
 
 impl Default for SupportOptions {
     fn default() -> Self {
-        SupportOptions { thickness: 2.0 }
+        SupportOptions {
+            thickness: 2.0,
+            shell: None,
+            clearance: print::CLEARANCE,
+            labels: Vec::new(),
+            pockets: Vec::new(),
+        }
     }
+}
+
+/// A face number to engrave on the support.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FaceLabel {
+    pub face: usize,
+    /// Digits only (the built-in font has nothing else).
+    pub text: String,
+    /// Which way the digits stand (3D, projected onto the face): the up direction of the
+    /// board's bottom text on that face, so both read the same way.
+    pub up: DVec3,
+}
+
+/// The back of a through-hole connector: its pins stick out of the board's back, which
+/// lies flat on `face`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pocket {
+    pub face: usize,
+    /// Pin centres, on the face's plane (the board's back), in pin order.
+    pub pins: Vec<DVec3>,
+    /// Side of each pin's square pad, mm: the solder stays on it.
+    pub pad: f64,
+    /// How far pins and solder reach below the board's back, mm.
+    pub depth: f64,
+}
+
+/// Where the cable goes from a pocket.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Channel {
+    /// Through the shell of an open surface to its back.
+    Back,
+    /// Straight through the closed solid, out of this face on the far side.
+    Through { exit_face: usize },
+    /// Into the hollow of a shelled closed support, and out of this face on the far side.
+    Hollow { exit_face: Option<usize> },
+    /// No straight way out fits: a blind pocket.
+    Blind,
+}
+
+/// A pocket as built.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlacedPocket {
+    pub face: usize,
+    /// Its opening on the face (3D, a rectangle).
+    pub outline: [DVec3; 4],
+    /// Depth below the face of a blind pocket; None when it goes through.
+    pub depth: Option<f64>,
+    pub channel: Channel,
+}
+
+/// An engraved face number as built.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlacedLabel {
+    pub face: usize,
+    pub text: String,
+    /// Digit height, mm.
+    pub height: f64,
+    /// Number of engraved strokes (segments).
+    pub strokes: usize,
+}
+
+/// The support solid and what was built into it.
+#[derive(Clone, Debug, Default)]
+pub struct Support {
+    pub mesh: TriMesh,
+    pub warnings: Vec<String>,
+    pub labels: Vec<PlacedLabel>,
+    pub pockets: Vec<PlacedPocket>,
 }
 
 /// A plain indexed triangle mesh (the support solid), counter-clockwise seen from outside.
@@ -100,6 +198,29 @@ pub enum SupportError {
     CornerPatch { vertex: usize, reason: String },
     #[error("shell offset failed at vertex {vertex}: {reason}")]
     Shell { vertex: usize, reason: String },
+    #[error("{0} must be a positive number of mm")]
+    BadOption(&'static str),
+    #[error(
+        "--support-shell only hollows closed meshes; this one is an open surface, whose support \
+         is a shell already (--support-thickness)"
+    )]
+    ShellOnOpenMesh,
+    #[error(
+        "a {wall} mm wall is too thick for this model: the inner surface would cross itself or \
+         come closer than {wall} mm to the outside near vertex {vertex}{}",
+        match fits { Some(f) => format!(" (about {f:.1} mm fits)"), None => String::new() }
+    )]
+    ShellTooThick {
+        wall: f64,
+        vertex: usize,
+        fits: Option<f64>,
+    },
+    #[error("connector pocket on face {face}: {reason}")]
+    Pocket { face: usize, reason: String },
+    #[error("label of face {face}: {reason}")]
+    Label { face: usize, reason: String },
+    #[error("internal error, could not build the holes of face {face}: {reason}")]
+    Feature { face: usize, reason: String },
     #[error("internal error, support is not a closed manifold: {0}")]
     NotManifold(String),
     #[error("i/o error on {path}: {source}")]
@@ -145,10 +266,26 @@ pub fn build_support(
     build(mesh, hinges, opts).map(|b| (b.out, b.warnings))
 }
 
+/// The support solid with its assembly features and what was built.
+pub fn build_assembly_support(
+    mesh: &Mesh,
+    hinges: &[SupportHinge],
+    opts: &SupportOptions,
+) -> Result<Support, SupportError> {
+    build(mesh, hinges, opts).map(|b| Support {
+        mesh: b.out,
+        warnings: b.warnings,
+        labels: b.labels,
+        pockets: b.pockets,
+    })
+}
+
 /// What [`build`] makes: the solid, the warnings and (for tests) the chamfer strips.
 struct Built {
     out: TriMesh,
     warnings: Vec<String>,
+    labels: Vec<PlacedLabel>,
+    pockets: Vec<PlacedPocket>,
     /// (edge, [B0, A0, A1, B1]) of every chamfer strip, for tests.
     #[cfg_attr(not(test), allow(dead_code))]
     strips: Vec<(usize, [usize; 4])>,
@@ -174,10 +311,11 @@ fn build(
         return Err(SupportError::EmptyMesh);
     }
     let mut warnings = Vec::new();
+    check_options(mesh, opts)?;
     let width = hinge_widths(mesh, hinges, &mut warnings)?;
     let ch = chamfers(mesh, &width)?;
     check_face_room(mesh, &ch.d)?;
-    let mut b = Builder::new(mesh, ch.d);
+    let mut b = Builder::new(mesh, ch.d.clone());
     for f in 0..mesh.faces.len() {
         for k in 0..3 {
             b.compute_corner(f, k);
@@ -190,16 +328,223 @@ fn build(
     }
     b.check_edge_room()?;
     let vnormals = vertex_normals(mesh);
-    emit_surface(&mut b, &fans, &ch.plane_n, &vnormals, &mut warnings)?;
-    shell_if_open(&mut b, opts, &vnormals, &mut warnings)?;
+    // corner polygons first: flat ones become edge splits the face polygons then carry
+    let mut patches = Vec::new();
+    for fan in &fans {
+        if let Some(poly) = b.corner_polygon(fan) {
+            patches.push((fan.v, fan.cyclic, poly));
+        }
+    }
+    let polys = (0..mesh.faces.len())
+        .map(|f| b.face_polygon(f))
+        .collect::<Result<Vec<_>, _>>()?;
+    let (shelled, inner) = shell_plan(mesh, opts, &vnormals, &ch, &mut warnings)?;
+    let surfaces = features::Surfaces {
+        mesh,
+        outer: polys
+            .iter()
+            .map(|p| p.iter().map(|&i| b.verts[i]).collect())
+            .collect(),
+        inner: (0..mesh.faces.len())
+            .map(|f| {
+                let [a, c, d] = mesh.faces[f];
+                match (shelled[f], inner[a], inner[c], inner[d]) {
+                    (true, Some(p), Some(q), Some(r)) => Some([p, r, q]),
+                    _ => None,
+                }
+            })
+            .collect(),
+    };
+    let plan = features::plan(
+        &surfaces,
+        &opts.labels,
+        &opts.pockets,
+        opts.clearance,
+        opts.shell.is_some(),
+    )?;
+    warnings.extend(plan.warnings.iter().cloned());
+    // the hole loops' vertices, shared by the surfaces and the walls
+    let mut outer_holes: BTreeMap<usize, Vec<Vec<usize>>> = BTreeMap::new();
+    let mut inner_holes: BTreeMap<usize, Vec<Vec<usize>>> = BTreeMap::new();
+    let mut walls: Vec<(Vec<usize>, Option<Vec<usize>>, &features::Cut)> = Vec::new();
+    for cut in &plan.cuts {
+        let top: Vec<usize> = cut.pts.iter().map(|&p| b.new_vertex(p, None)).collect();
+        let mut add = |s: features::Surf, lp: Vec<usize>| match s {
+            features::Surf::Outer(f) => outer_holes.entry(f).or_default().push(lp),
+            features::Surf::Inner(f) => inner_holes.entry(f).or_default().push(lp),
+        };
+        add(cut.top, top.clone());
+        let bottom = match &cut.bottom {
+            features::Bottom::Floor(_) => None,
+            features::Bottom::Surface(s, pts) => {
+                let lp: Vec<usize> = pts.iter().map(|&p| b.new_vertex(p, None)).collect();
+                add(*s, lp.clone());
+                Some(lp)
+            }
+        };
+        walls.push((top, bottom, cut));
+    }
+    emit_surface(
+        &mut b,
+        &polys,
+        &outer_holes,
+        patches,
+        &ch.plane_n,
+        &vnormals,
+        &mut warnings,
+    )?;
+    if shelled.iter().any(|&s| s) {
+        b.emit_shell(&shelled, &inner, &inner_holes)?;
+    }
+    for (mut top, bottom, cut) in walls {
+        let mut axis = cut.pts.iter().copied().sum::<DVec3>() / cut.pts.len() as f64;
+        let mut dir = cut.dir;
+        if let Some((depth, d2)) = cut.bend {
+            let mid: Vec<usize> = cut
+                .pts
+                .iter()
+                .map(|&p| b.new_vertex(p + cut.dir * depth, None))
+                .collect();
+            b.emit_walls(&top, &mid, axis, cut.dir)
+                .map_err(|reason| SupportError::Feature {
+                    face: cut_face(cut),
+                    reason,
+                })?;
+            top = mid;
+            axis += cut.dir * depth;
+            dir = d2;
+        }
+        let floor = match (&cut.bottom, bottom) {
+            (_, Some(lp)) => lp,
+            (features::Bottom::Floor(depth), None) => {
+                let lp: Vec<usize> = cut
+                    .pts
+                    .iter()
+                    .map(|&p| b.new_vertex(p + cut.dir * *depth, None))
+                    .collect();
+                b.emit_floor(&lp, -cut.dir)
+                    .map_err(|reason| SupportError::Feature {
+                        face: cut_face(cut),
+                        reason,
+                    })?;
+                lp
+            }
+            _ => unreachable!("a surface bottom always has its loop"),
+        };
+        b.emit_walls(&top, &floor, axis, dir)
+            .map_err(|reason| SupportError::Feature {
+                face: cut_face(cut),
+                reason,
+            })?;
+    }
     let (out, strips) = b.into_parts();
     out.check_closed_manifold()
         .map_err(SupportError::NotManifold)?;
     Ok(Built {
         out,
         warnings,
+        labels: plan.labels,
+        pockets: plan.pockets,
         strips,
     })
+}
+
+/// The face a cut starts on (for error messages).
+fn cut_face(c: &features::Cut) -> usize {
+    match c.top {
+        features::Surf::Outer(f) | features::Surf::Inner(f) => f,
+    }
+}
+
+/// Options the geometry does not decide.
+fn check_options(mesh: &Mesh, opts: &SupportOptions) -> Result<(), SupportError> {
+    let positive = |x: f64| x.is_finite() && x > 0.0;
+    if !positive(opts.clearance) {
+        return Err(SupportError::BadOption("the pocket clearance"));
+    }
+    if let Some(w) = opts.shell {
+        if !positive(w) {
+            return Err(SupportError::BadOption("--support-shell"));
+        }
+        if shell::open_faces(mesh).iter().all(|&o| o) {
+            return Err(SupportError::ShellOnOpenMesh);
+        }
+    }
+    Ok(())
+}
+
+/// Which faces get an inner surface and where it lies: open components always (a shell of
+/// `opts.thickness`), closed ones when `opts.shell` asks for a hollow support (a wall of at
+/// least that much, plus the engraving depth under the faces, which carry the labels).
+fn shell_plan(
+    mesh: &Mesh,
+    opts: &SupportOptions,
+    vnormals: &[DVec3],
+    ch: &Chamfers,
+    warnings: &mut Vec<String>,
+) -> Result<(Vec<bool>, Vec<Option<DVec3>>), SupportError> {
+    let open = open_faces(mesh);
+    let mut inner = vec![None; mesh.vertices.len()];
+    if open.iter().any(|&o| o) {
+        let t = opts.thickness;
+        if !(t.is_finite() && t > 0.0) {
+            return Err(SupportError::InvalidThickness(t));
+        }
+        let pts = shell::inner_points(mesh, &open, vnormals, &shell::Offset::Mean(t))?;
+        merge(&mut inner, pts);
+        warnings.push(format!(
+            "open mesh: support is a {t} mm shell (inner surface not chamfered)"
+        ));
+    }
+    let mut shelled = open.clone();
+    if let Some(wall) = opts.shell {
+        let closed: Vec<bool> = open.iter().map(|&o| !o).collect();
+        let planes: Vec<(DVec3, f64)> = ch
+            .plane_n
+            .iter()
+            .zip(&ch.plane_h)
+            .zip(&ch.d)
+            .map(|((&n, &h), &d)| (n, if d > 0.0 { h } else { 0.0 }))
+            .collect();
+        let at = |w: f64| -> Result<Vec<Option<DVec3>>, SupportError> {
+            let how = shell::Offset::AtLeast {
+                face_wall: w + print::ENGRAVE_DEPTH,
+                chamfer_wall: w,
+                chamfers: &planes,
+            };
+            shell::inner_points(mesh, &closed, vnormals, &how)
+        };
+        let pts = at(wall)?;
+        if let Err(vertex) = shell::wall_holds(mesh, &closed, &pts, wall) {
+            // the thickest wall that still holds, for the message
+            let (mut lo, mut hi) = (0.0, wall);
+            for _ in 0..16 {
+                let m = 0.5 * (lo + hi);
+                match at(m) {
+                    Ok(p) if shell::wall_holds(mesh, &closed, &p, m).is_ok() => lo = m,
+                    _ => hi = m,
+                }
+            }
+            return Err(SupportError::ShellTooThick {
+                wall,
+                vertex,
+                fits: (lo > 0.05).then_some(lo),
+            });
+        }
+        merge(&mut inner, pts);
+        for (s, c) in shelled.iter_mut().zip(&closed) {
+            *s |= *c;
+        }
+    }
+    Ok((shelled, inner))
+}
+
+fn merge(into: &mut [Option<DVec3>], from: Vec<Option<DVec3>>) {
+    for (a, b) in into.iter_mut().zip(from) {
+        if b.is_some() {
+            *a = b;
+        }
+    }
 }
 
 /// Rigid width per edge from the hinge list (None = no hinge). Bad hinges are errors; hinges
@@ -319,24 +664,19 @@ fn check_face_room(mesh: &Mesh, d: &[f64]) -> Result<(), SupportError> {
     Ok(())
 }
 
-/// The chamfered surface: clipped faces, strips, corner patches (flat corner polygons become
-/// edge splits first, so they are collected before the faces are emitted).
+/// The chamfered surface: clipped faces (with their holes), strips, corner patches.
 fn emit_surface(
     b: &mut Builder,
-    fans: &[Fan],
+    polys: &[Vec<usize>],
+    holes: &BTreeMap<usize, Vec<Vec<usize>>>,
+    patches: Vec<(usize, bool, Vec<usize>)>,
     plane_n: &[DVec3],
     vnormals: &[DVec3],
     warnings: &mut Vec<String>,
 ) -> Result<(), SupportError> {
-    let mesh = b.mesh;
-    let mut patches = Vec::new();
-    for fan in fans {
-        if let Some(poly) = b.corner_polygon(fan) {
-            patches.push((fan.v, fan.cyclic, poly));
-        }
-    }
-    for f in 0..mesh.faces.len() {
-        b.emit_face(f)?;
+    for (f, poly) in polys.iter().enumerate() {
+        let h = holes.get(&f).map(|v| v.as_slice()).unwrap_or(&[]);
+        b.emit_face(f, poly, h)?;
     }
     for (e, &n) in plane_n.iter().enumerate() {
         if b.chamfered(e) {
@@ -353,28 +693,6 @@ fn emit_surface(
         warnings.push(format!(
             "{lenient} corner patch(es) at saddle-like vertices could not be triangulated \
              facing outwards everywhere; check them in a slicer"
-        ));
-    }
-    Ok(())
-}
-
-/// Open components become a shell of `opts.thickness` (closed ones stay solid).
-fn shell_if_open(
-    b: &mut Builder,
-    opts: &SupportOptions,
-    vnormals: &[DVec3],
-    warnings: &mut Vec<String>,
-) -> Result<(), SupportError> {
-    let mesh = b.mesh;
-    let open = open_faces(mesh);
-    if open.iter().any(|&o| o) {
-        let t = opts.thickness;
-        if !(t.is_finite() && t > 0.0) {
-            return Err(SupportError::InvalidThickness(t));
-        }
-        b.emit_shell(&open, vnormals, t)?;
-        warnings.push(format!(
-            "open mesh: support is a {t} mm shell (inner surface not chamfered)"
         ));
     }
     Ok(())
