@@ -149,37 +149,11 @@ fn cli_writes_board_report_and_closed_support_and_drc_is_clean() {
             assert_eq!(r["drc"]["violations"], 0, "{}: {}", c.name, r["drc"]);
             assert_eq!(r["drc"]["unconnected"], 0, "{}", c.name);
         }
-        let stl_mesh = read_stl(&stl);
+        let stl_mesh = common::read_stl(&stl);
         stl_mesh
             .check_closed_manifold()
             .unwrap_or_else(|e| panic!("{}: {e}", c.name));
         assert!(stl_mesh.signed_volume() > 0.0);
         assert!(dir.join(format!("{}.kicad_pro", c.name)).is_file());
     }
-}
-
-/// Binary STL reader for the test (welds exact duplicates).
-pub fn read_stl(p: &std::path::Path) -> pcbend::support::TriMesh {
-    let b = common::read(p);
-    let n = u32::from_le_bytes(b[80..84].try_into().unwrap()) as usize;
-    assert_eq!(b.len(), 84 + 50 * n, "binary STL size");
-    let mut m = pcbend::support::TriMesh::default();
-    let mut idx = std::collections::HashMap::new();
-    for t in 0..n {
-        let base = 84 + 50 * t + 12;
-        let mut tri = [0usize; 3];
-        for (k, slot) in tri.iter_mut().enumerate() {
-            let o = base + 12 * k;
-            let f = |i: usize| f32::from_le_bytes(b[o + 4 * i..o + 4 * i + 4].try_into().unwrap());
-            let key = (f(0).to_bits(), f(1).to_bits(), f(2).to_bits());
-            let next = m.vertices.len();
-            *slot = *idx.entry(key).or_insert_with(|| {
-                m.vertices
-                    .push(glam::DVec3::new(f(0) as f64, f(1) as f64, f(2) as f64));
-                next
-            });
-        }
-        m.triangles.push(tri);
-    }
-    m
 }

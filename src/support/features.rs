@@ -202,7 +202,15 @@ pub(crate) fn plan(
     // loops (3D, on the outer face) the labels must keep clear of
     let mut keep_out: Vec<Vec<Vec<DVec3>>> = vec![Vec::new(); nf];
     for pk in pockets {
-        plan_pocket(s, pk, clearance, closed_shell, &mut plan, &mut keep_out)?;
+        plan_pocket(
+            s,
+            labels,
+            pk,
+            clearance,
+            closed_shell,
+            &mut plan,
+            &mut keep_out,
+        )?;
     }
     let placed: Vec<Result<Option<(PlacedLabel, Vec<Cut>)>, SupportError>> = labels
         .par_iter()
@@ -224,8 +232,25 @@ pub(crate) fn plan(
     Ok(plan)
 }
 
+/// Does face `b`'s number (if it gets one) still fit with the opening `extra` on it?
+fn label_fits(
+    s: &Surfaces,
+    labels: &[FaceLabel],
+    b: usize,
+    extra: &[DVec3],
+    keep_out: &[Vec<Vec<DVec3>>],
+) -> bool {
+    let Some(l) = labels.iter().find(|l| l.face == b) else {
+        return true;
+    };
+    let mut k = keep_out[b].clone();
+    k.push(extra.to_vec());
+    matches!(place_label(s, l, &k), Ok(Some(_)))
+}
+
 fn plan_pocket(
     s: &Surfaces,
+    labels: &[FaceLabel],
     pk: &Pocket,
     clearance: f64,
     closed_shell: bool,
@@ -311,9 +336,14 @@ fn plan_pocket(
         if !closed_shell {
             Channel::Back
         } else {
-            let found = exit_directions(s, a, &win, down)
-                .into_iter()
-                .find_map(|d| far_exit_hollow(s, a, &win, d, keep_out).map(|x| (d, x)));
+            let dirs = exit_directions(s, a, &win, down);
+            let found = [true, false].into_iter().find_map(|keep_label| {
+                dirs.iter().find_map(|&d| {
+                    far_exit_hollow(s, a, &win, d, keep_out)
+                        .filter(|x| !keep_label || label_fits(s, labels, x.0, &x.2, keep_out))
+                        .map(|x| (d, x))
+                })
+            });
             match found {
                 Some((d, (b, inner_loop, outer_loop))) => {
                     keep_out[b].push(outer_loop.clone());
@@ -339,15 +369,21 @@ fn plan_pocket(
         // straight down first; else down past the pins, then turned toward a far face
         let depth = pk.depth + clearance;
         let kink: Vec<DVec3> = rect.iter().map(|&p| p + down * depth).collect();
-        let straight = far_exit_solid(s, a, &rect, down, keep_out).map(|x| (None, x));
-        let found = straight.or_else(|| {
-            if !s.solid_below(a, &rect, down, depth) {
-                return None;
-            }
-            exit_directions(s, a, &kink, down)
-                .into_iter()
-                .find_map(|d| {
-                    far_exit_solid(s, a, &kink, d, keep_out).map(|x| (Some((depth, d)), x))
+        let room = s.solid_below(a, &rect, down, depth);
+        let dirs = exit_directions(s, a, &kink, down);
+        // a way out that leaves the far face room for its number first, any way out next
+        let found = [true, false].into_iter().find_map(|keep_label| {
+            let ok =
+                |x: &(usize, Vec<DVec3>)| !keep_label || label_fits(s, labels, x.0, &x.1, keep_out);
+            far_exit_solid(s, a, &rect, down, keep_out)
+                .filter(ok)
+                .map(|x| (None, x))
+                .or_else(|| {
+                    dirs.iter().filter(|_| room).find_map(|&d| {
+                        far_exit_solid(s, a, &kink, d, keep_out)
+                            .filter(ok)
+                            .map(|x| (Some((depth, d)), x))
+                    })
                 })
         });
         match found {

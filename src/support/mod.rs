@@ -46,6 +46,8 @@
 
 mod bevel;
 mod check;
+#[cfg(test)]
+mod feature_tests;
 mod features;
 mod glyph;
 mod holes;
@@ -289,6 +291,9 @@ struct Built {
     /// (edge, [B0, A0, A1, B1]) of every chamfer strip, for tests.
     #[cfg_attr(not(test), allow(dead_code))]
     strips: Vec<(usize, [usize; 4])>,
+    /// Output ids of the shell's inner-surface vertices, for tests.
+    #[cfg_attr(not(test), allow(dead_code))]
+    inner: Vec<usize>,
 }
 
 /// The chamfer plane of every edge: distance of its boundary lines from the edge (0 = not
@@ -393,8 +398,12 @@ fn build(
         &vnormals,
         &mut warnings,
     )?;
+    let mut inner_ids = Vec::new();
     if shelled.iter().any(|&s| s) {
-        b.emit_shell(&shelled, &inner, &inner_holes)?;
+        inner_ids = (b.emit_shell(&shelled, &inner, &inner_holes)?)
+            .into_iter()
+            .flatten()
+            .collect();
     }
     for (mut top, bottom, cut) in walls {
         let mut axis = cut.pts.iter().copied().sum::<DVec3>() / cut.pts.len() as f64;
@@ -446,6 +455,7 @@ fn build(
         labels: plan.labels,
         pockets: plan.pockets,
         strips,
+        inner: inner_ids,
     })
 }
 

@@ -5,7 +5,7 @@ use crate::mesh::Edge;
 use std::collections::HashMap;
 
 /// Build a `Mesh` (edges, face_edges) from an oriented face list.
-fn make_mesh(vertices: Vec<DVec3>, faces: Vec<[usize; 3]>) -> Mesh {
+pub(super) fn make_mesh(vertices: Vec<DVec3>, faces: Vec<[usize; 3]>) -> Mesh {
     let mut edges: Vec<Edge> = Vec::new();
     let mut map: HashMap<(usize, usize), usize> = HashMap::new();
     let mut face_edges = Vec::new();
@@ -50,7 +50,7 @@ fn mesh_volume(m: &Mesh) -> f64 {
     .signed_volume()
 }
 
-fn icosahedron(edge: f64) -> Mesh {
+pub(super) fn icosahedron(edge: f64) -> Mesh {
     let (v, faces) = crate::testmesh::icosahedron_table(edge);
     orient_outward(make_mesh(v, faces))
 }
@@ -69,7 +69,7 @@ fn cube(s: f64) -> Mesh {
     orient_outward(make_mesh(v, faces))
 }
 
-fn all_hinges(m: &Mesh, w: f64) -> Vec<SupportHinge> {
+pub(super) fn all_hinges(m: &Mesh, w: f64) -> Vec<SupportHinge> {
     (0..m.edges.len())
         .filter(|&e| !m.is_boundary(e))
         .map(|e| SupportHinge {
@@ -445,7 +445,7 @@ fn seg_hits_tri(p: DVec3, q: DVec3, a: DVec3, b: DVec3, c: DVec3) -> bool {
 }
 
 /// Pairs of vertex-disjoint triangles that intersect (brute force).
-fn self_intersections(m: &TriMesh) -> usize {
+pub(super) fn self_intersections(m: &TriMesh) -> usize {
     let t = &m.triangles;
     let v = &m.vertices;
     let mut count = 0;
