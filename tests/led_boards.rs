@@ -353,6 +353,11 @@ fn fab_package_matches_the_board() {
     ] {
         assert!(notes.contains(want), "order notes lack {want:?}:\n{notes}");
     }
+    // the folding hint: glue the connector face first, then every hinge once (20 faces, one
+    // patch: 19 hinges), each folding onto a face already glued
+    assert!(notes.contains("Assembly (a hint)"), "{notes}");
+    let folds: Vec<&str> = notes.lines().filter(|l| l.contains(" -> face ")).collect();
+    assert_eq!(folds.len(), 19, "{notes}");
     // PCBWay buys by manufacturer part number: every assembled row has one
     for l in text("ico-bom-pcbway.csv").lines().skip(1) {
         if l.contains(",SMD,") {

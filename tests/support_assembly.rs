@@ -123,15 +123,16 @@ fn v2(v: &Value) -> DVec2 {
 }
 
 /// Header pins in 3D: the written board's `J1` pads, taken from KiCad's page to the sheet
-/// (the page is the sheet moved and mirrored in y: an LED footprint's origin and its module
-/// centre in the LED map fix the move) and folded onto `face` by the affine map three of the
+/// (the page is the sheet moved and mirrored in y: an LED footprint's origin and its
+/// position in the LED map fix the move) and folded onto `face` by the affine map three of the
 /// face's LEDs give (sheet → 3D module centres in the LED map).
 fn pins_3d(board_sx: &Sx, map: &Value, face: usize) -> (Vec<DVec3>, f64) {
     let (page, pad) = pads(board_sx, "J1");
     let leds = map["leds"].as_array().unwrap();
     let d1 = &leds[0];
     let (d1_page, _) = pads_origin(board_sx, d1["reference"].as_str().unwrap());
-    let m = v2(&d1["module_board"]);
+    // an LED footprint's origin is the LED itself: the map's `board`
+    let m = v2(&d1["board"]);
     let (x0, y0) = (d1_page.x - m.x, d1_page.y + m.y);
     let on: Vec<(DVec2, DVec3)> = (leds.iter())
         .filter(|l| l["face"].as_u64() == Some(face as u64))

@@ -248,15 +248,9 @@ fn label_fits(
     matches!(place_label(s, l, &k), Ok(Some(_)))
 }
 
-fn plan_pocket(
-    s: &Surfaces,
-    labels: &[FaceLabel],
-    pk: &Pocket,
-    clearance: f64,
-    closed_shell: bool,
-    plan: &mut Plan,
-    keep_out: &mut [Vec<Vec<DVec3>>],
-) -> Result<(), SupportError> {
+/// The pocket's opening on its face: the pins' pad squares grown by the clearance, as a
+/// rectangle along the pin row; an error when it leaves the face's flat region.
+fn pocket_rect(s: &Surfaces, pk: &Pocket, clearance: f64) -> Result<Vec<DVec3>, SupportError> {
     let nf = s.mesh.faces.len();
     let bad = |reason: String| SupportError::Pocket {
         face: pk.face,
@@ -298,6 +292,25 @@ fn plan_pocket(
             POCKET_MARGIN - m
         )));
     }
+    Ok(rect)
+}
+
+fn plan_pocket(
+    s: &Surfaces,
+    labels: &[FaceLabel],
+    pk: &Pocket,
+    clearance: f64,
+    closed_shell: bool,
+    plan: &mut Plan,
+    keep_out: &mut [Vec<Vec<DVec3>>],
+) -> Result<(), SupportError> {
+    let bad = |reason: String| SupportError::Pocket {
+        face: pk.face,
+        reason,
+    };
+    let a = pk.face;
+    let n = s.normal(a);
+    let rect = pocket_rect(s, pk, clearance)?;
     let down = -n;
     let blind = |plan: &mut Plan, why: &str| -> Result<Channel, SupportError> {
         let depth = pk.depth + clearance;
@@ -404,7 +417,6 @@ fn plan_pocket(
             )?,
         }
     };
-    keep_out[a].push(rect.clone());
     let outline = [rect[0], rect[1], rect[2], rect[3]];
     plan.pockets.push(PlacedPocket {
         face: a,
