@@ -232,6 +232,50 @@ pub fn convex_hull(mut pts: Vec<DVec2>) -> Vec<DVec2> {
     lower
 }
 
+/// Distance along the ray `o + t·d` (`d` need not be unit) to triangle `tri`, if it hits it
+/// at some `t > t_min` (Möller–Trumbore; edges count as hits).
+pub fn ray_triangle(o: DVec3, d: DVec3, tri: [DVec3; 3], t_min: f64) -> Option<f64> {
+    let (e1, e2) = (tri[1] - tri[0], tri[2] - tri[0]);
+    let p = d.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-15 * e1.length() * e2.length() * d.length() {
+        return None;
+    }
+    let s = o - tri[0];
+    let u = s.dot(p) / det;
+    let q = s.cross(e1);
+    let v = d.dot(q) / det;
+    let eps = 1e-12;
+    if u < -eps || v < -eps || u + v > 1.0 + eps {
+        return None;
+    }
+    let t = e2.dot(q) / det;
+    (t > t_min).then_some(t)
+}
+
+/// Distance from point `p` to triangle `tri` (3D).
+pub fn point_triangle_distance(p: DVec3, tri: [DVec3; 3]) -> f64 {
+    let [a, b, c] = tri;
+    let n = (b - a).cross(c - a);
+    let nl = n.length();
+    if nl > 0.0 {
+        let nn = n / nl;
+        let q = p - nn * (p - a).dot(nn);
+        let inside = [(a, b), (b, c), (c, a)]
+            .iter()
+            .all(|&(u, v)| (v - u).cross(q - u).dot(nn) >= 0.0);
+        if inside {
+            return (p - q).length();
+        }
+    }
+    let seg = |u: DVec3, v: DVec3| {
+        let d = v - u;
+        let t = ((p - u).dot(d) / d.length_squared().max(1e-300)).clamp(0.0, 1.0);
+        (p - (u + d * t)).length()
+    };
+    seg(a, b).min(seg(b, c)).min(seg(c, a))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -311,48 +355,20 @@ mod tests {
             proptest::prop_assert!(offset_triangle(t, [r * over; 3]).is_none());
         }
     }
-}
 
-/// Distance along the ray `o + t·d` (`d` need not be unit) to triangle `tri`, if it hits it
-/// at some `t > t_min` (Möller–Trumbore; edges count as hits).
-pub fn ray_triangle(o: DVec3, d: DVec3, tri: [DVec3; 3], t_min: f64) -> Option<f64> {
-    let (e1, e2) = (tri[1] - tri[0], tri[2] - tri[0]);
-    let p = d.cross(e2);
-    let det = e1.dot(p);
-    if det.abs() < 1e-15 * e1.length() * e2.length() * d.length() {
-        return None;
+    #[test]
+    fn ray_and_point_against_a_triangle() {
+        let t = [DVec3::ZERO, DVec3::X * 2.0, DVec3::Y * 2.0];
+        let down = DVec3::new(0.5, 0.5, 3.0);
+        assert_eq!(ray_triangle(down, -DVec3::Z, t, 0.0), Some(3.0));
+        assert_eq!(ray_triangle(down, DVec3::Z, t, 0.0), None);
+        assert_eq!(
+            ray_triangle(DVec3::new(3.0, 3.0, 1.0), -DVec3::Z, t, 0.0),
+            None
+        );
+        assert!((point_triangle_distance(down, t) - 3.0).abs() < 1e-12);
+        // beyond the hypotenuse: the distance to the edge
+        let p = DVec3::new(2.0, 2.0, 0.0);
+        assert!((point_triangle_distance(p, t) - 2f64.sqrt()).abs() < 1e-12);
     }
-    let s = o - tri[0];
-    let u = s.dot(p) / det;
-    let q = s.cross(e1);
-    let v = d.dot(q) / det;
-    let eps = 1e-12;
-    if u < -eps || v < -eps || u + v > 1.0 + eps {
-        return None;
-    }
-    let t = e2.dot(q) / det;
-    (t > t_min).then_some(t)
-}
-
-/// Distance from point `p` to triangle `tri` (3D).
-pub fn point_triangle_distance(p: DVec3, tri: [DVec3; 3]) -> f64 {
-    let [a, b, c] = tri;
-    let n = (b - a).cross(c - a);
-    let nl = n.length();
-    if nl > 0.0 {
-        let nn = n / nl;
-        let q = p - nn * (p - a).dot(nn);
-        let inside = [(a, b), (b, c), (c, a)]
-            .iter()
-            .all(|&(u, v)| (v - u).cross(q - u).dot(nn) >= 0.0);
-        if inside {
-            return (p - q).length();
-        }
-    }
-    let seg = |u: DVec3, v: DVec3| {
-        let d = v - u;
-        let t = ((p - u).dot(d) / d.length_squared().max(1e-300)).clamp(0.0, 1.0);
-        (p - (u + d * t)).length()
-    };
-    seg(a, b).min(seg(b, c)).min(seg(c, a))
 }

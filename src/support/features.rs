@@ -59,6 +59,9 @@ pub(crate) struct Cut {
     pub bottom: Bottom,
 }
 
+/// A placed label and the grooves of its strokes.
+type LabelCuts = (PlacedLabel, Vec<Cut>);
+
 /// What the planner reads: the face regions of the support.
 pub(crate) struct Surfaces<'a> {
     pub mesh: &'a Mesh,
@@ -212,7 +215,7 @@ pub(crate) fn plan(
             &mut keep_out,
         )?;
     }
-    let placed: Vec<Result<Option<(PlacedLabel, Vec<Cut>)>, SupportError>> = labels
+    let placed: Vec<Result<Option<LabelCuts>, SupportError>> = labels
         .par_iter()
         .map(|l| place_label(s, l, &keep_out[l.face.min(nf.saturating_sub(1))]))
         .collect();
@@ -531,7 +534,7 @@ fn place_label(
     s: &Surfaces,
     l: &FaceLabel,
     keep_out: &[Vec<DVec3>],
-) -> Result<Option<(PlacedLabel, Vec<Cut>)>, SupportError> {
+) -> Result<Option<LabelCuts>, SupportError> {
     let nf = s.mesh.faces.len();
     let f = l.face;
     if f >= nf {

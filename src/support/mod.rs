@@ -371,7 +371,9 @@ fn build(
     // the hole loops' vertices, shared by the surfaces and the walls
     let mut outer_holes: BTreeMap<usize, Vec<Vec<usize>>> = BTreeMap::new();
     let mut inner_holes: BTreeMap<usize, Vec<Vec<usize>>> = BTreeMap::new();
-    let mut walls: Vec<(Vec<usize>, Option<Vec<usize>>, &features::Cut)> = Vec::new();
+    // (top loop, bottom loop when the cut ends on a surface, the cut)
+    type Walls<'c> = Vec<(Vec<usize>, Option<Vec<usize>>, &'c features::Cut)>;
+    let mut walls: Walls = Vec::new();
     for cut in &plan.cuts {
         let top: Vec<usize> = cut.pts.iter().map(|&p| b.new_vertex(p, None)).collect();
         let mut add = |s: features::Surf, lp: Vec<usize>| match s {
