@@ -204,6 +204,11 @@ pub(crate) fn plan(
     };
     // loops (3D, on the outer face) the labels must keep clear of
     let mut keep_out: Vec<Vec<Vec<DVec3>>> = vec![Vec::new(); nf];
+    // every pocket first, so no channel comes out where another connector sits
+    for pk in pockets {
+        let rect = pocket_rect(s, pk, clearance)?;
+        keep_out[pk.face].push(rect);
+    }
     for pk in pockets {
         plan_pocket(
             s,
