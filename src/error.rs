@@ -81,6 +81,9 @@ impl Error {
                 | UnfoldError::FaceTooLargeForBoard { .. }
                 | UnfoldError::TooLarge { .. } => exit::INCOMPATIBLE,
             },
+            Error::Support(SupportError::ShellOnOpenMesh | SupportError::BadOption(_)) => {
+                exit::USAGE
+            }
             Error::Support(_) => exit::INCOMPATIBLE,
             Error::Circuit(_) => exit::INCOMPATIBLE,
             Error::Write(_) => exit::OUTPUT,
