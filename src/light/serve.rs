@@ -303,6 +303,8 @@ fn respond(
 
 fn handle(stream: TcpStream, hub: &Hub, scene: &str, clients: &AtomicUsize) -> io::Result<()> {
     stream.set_read_timeout(Some(Duration::from_secs(5)))?;
+    // a browser that stops reading (a suspended laptop) ends its own thread, nothing else
+    stream.set_write_timeout(Some(Duration::from_secs(30)))?;
     stream.set_nodelay(true)?;
     let (method, path) = read_request(&stream)?;
     let head_only = method == "HEAD";
