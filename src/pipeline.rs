@@ -646,7 +646,9 @@ pub fn run(cfg: &Config) -> Result<Report, Error> {
         for pb in &d.patch_boards {
             let path = crate::patches::board_path(&cfg.output, pb.patch);
             let sub = dir.join(&pb.board.name);
-            files.extend(crate::fab::write_package(&path, &pb.board, rules, &hint, &sub)?);
+            files.extend(crate::fab::write_package(
+                &path, &pb.board, rules, &hint, &sub,
+            )?);
         }
         rep.outputs
             .extend(files.iter().map(|p| p.display().to_string()));
