@@ -33,7 +33,7 @@ struct Cli {
 enum Command {
     // `pcbend light MAP SHADER.lua ...`: light effects on a finished design (its help text is
     // that of `LightArgs`)
-    Light(pcbend::light::LightArgs),
+    Light(Box<pcbend::light::LightArgs>),
     // `pcbend assemble MAP --copies N --axis A -o ASSEMBLY.json`: N rotated copies of a tile as
     // one object for `pcbend light`
     Assemble(pcbend::light::assemble::AssembleArgs),

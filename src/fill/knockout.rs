@@ -222,15 +222,22 @@ const TRACK_SAMPLE: f64 = 0.05;
 /// [`TRACK_SAMPLE`] along every track with its half width. KiCad keeps an island that any
 /// same-net copper overlaps — a hinge's gnd stub may reach a face's pour with its width only,
 /// its centre line ending just short of the island — so a track anchors an island within
-/// half its width. A fill island anchored by none of its own net's is removed.
+/// half its width. A fill island anchored by none of its own net's is removed. Only nets
+/// that have a zone can anchor one, so the copper of the others (the data tracks, by far the
+/// most track length) is not sampled.
 pub fn anchors(b: &Board) -> Vec<Anchor> {
+    let zoned: std::collections::BTreeSet<&str> = b.zones.iter().map(|z| z.net.as_str()).collect();
     let mut out = Vec::new();
     for f in &b.footprints {
         let Some(fp) = footprint::get(&f.footprint) else {
             continue;
         };
         for p in &fp.pads {
-            if let Some(net) = f.pad_nets.get(&p.number) {
+            if let Some(net) = f
+                .pad_nets
+                .get(&p.number)
+                .filter(|n| zoned.contains(n.as_str()))
+            {
                 let at = footprint::local_to_sheet(p.at, f.at, f.angle);
                 out.push(Anchor {
                     layers: Layers::of_pad(p),
@@ -241,7 +248,7 @@ pub fn anchors(b: &Board) -> Vec<Anchor> {
             }
         }
     }
-    for v in &b.vias {
+    for v in b.vias.iter().filter(|v| zoned.contains(v.net.as_str())) {
         out.push(Anchor {
             layers: Layers::BOTH,
             net: v.net.clone(),
@@ -249,7 +256,7 @@ pub fn anchors(b: &Board) -> Vec<Anchor> {
             radius: 0.0,
         });
     }
-    for t in &b.tracks {
+    for t in b.tracks.iter().filter(|t| zoned.contains(t.net.as_str())) {
         let pts = t.path.polyline(0.2);
         let mut push = |q: DVec2| {
             out.push(Anchor {
