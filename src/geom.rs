@@ -69,6 +69,24 @@ pub fn in_convex(p: DVec2, poly: &[DVec2]) -> bool {
     (0..n).all(|i| orient(poly[i], poly[(i + 1) % n], p) >= 0.0)
 }
 
+/// Exact point-in-polygon test for a simple ring of either orientation (crossing number; a
+/// point on the boundary may go either way).
+pub fn in_polygon(p: DVec2, ring: &[DVec2]) -> bool {
+    let n = ring.len();
+    let mut inside = false;
+    for i in 0..n {
+        let (a, b) = (ring[i], ring[(i + 1) % n]);
+        if (a.y > p.y) != (b.y > p.y) {
+            // the edge crosses the horizontal through p: is the crossing right of p?
+            let o = orient(a, b, p);
+            if (o > 0.0) == (b.y > a.y) {
+                inside = !inside;
+            }
+        }
+    }
+    inside
+}
+
 /// Distance between two convex counter-clockwise polygons; 0 when they touch or overlap
 /// (decided exactly).
 pub fn convex_distance(p: &[DVec2], q: &[DVec2]) -> f64 {
@@ -247,6 +265,30 @@ mod tests {
         let o = offset_triangle(t, [0.5, 0.5, 0.5]).unwrap();
         assert!((signed_area(&o) - signed_area(&t) * 0.25).abs() < 1e-12);
         assert!(offset_triangle(t, [1.0, 1.0, 1.0]).is_none());
+    }
+
+    /// An L-shaped ring, both orientations: the notch is outside, the arms inside.
+    #[test]
+    fn in_polygon_concave_ring() {
+        let l = [
+            (0.0, 0.0),
+            (2.0, 0.0),
+            (2.0, 1.0),
+            (1.0, 1.0),
+            (1.0, 2.0),
+            (0.0, 2.0),
+        ]
+        .map(|(x, y)| DVec2::new(x, y));
+        let mut rev = l;
+        rev.reverse();
+        for ring in [&l[..], &rev[..]] {
+            assert!(in_polygon(DVec2::new(0.5, 0.5), ring));
+            assert!(in_polygon(DVec2::new(1.5, 0.5), ring));
+            assert!(in_polygon(DVec2::new(0.5, 1.5), ring));
+            assert!(!in_polygon(DVec2::new(1.5, 1.5), ring));
+            assert!(!in_polygon(DVec2::new(-0.5, 0.5), ring));
+            assert!(!in_polygon(DVec2::new(2.5, 0.5), ring));
+        }
     }
 
     #[test]

@@ -24,6 +24,7 @@
 
 pub mod board;
 pub mod circuit;
+pub mod diffuser;
 pub mod error;
 pub(crate) mod fab;
 pub mod fill;

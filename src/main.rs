@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use pcbend::circuit::solve::SolveOptions;
+use pcbend::diffuser::DiffuserOptions;
 use pcbend::error::exit;
 use pcbend::pipeline::{Config, run};
 use pcbend::support::SupportOptions;
@@ -96,6 +97,18 @@ struct BoardArgs {
     /// Write only the foldable outline (no LEDs, no copper).
     #[arg(long)]
     outline_only: bool,
+    /// Write a printable light diffuser (binary STL): plates and folding strips in the board's outline, a housing over every LED module.
+    #[arg(long, value_name = "FILE.stl")]
+    diffuser: Option<PathBuf>,
+    /// Height of the diffuser's housings above the board (top of the lid), mm.
+    #[arg(long, value_name = "MM", default_value_t = DiffuserOptions::default().height, allow_negative_numbers = true)]
+    diffuser_height: f64,
+    /// Thickness of the diffuser's folding strips across the hinges, mm.
+    #[arg(long, value_name = "MM", default_value_t = DiffuserOptions::default().strip, allow_negative_numbers = true)]
+    diffuser_strip: f64,
+    /// Gap between a housing and the part courtyards it covers, mm.
+    #[arg(long, value_name = "MM", default_value_t = DiffuserOptions::default().clearance, allow_negative_numbers = true)]
+    diffuser_clearance: f64,
     /// Print nothing but errors.
     #[arg(short, long)]
     quiet: bool,
@@ -142,6 +155,10 @@ fn make_board(cli: BoardArgs) -> i32 {
     cfg.solve.seed = cli.seed;
     cfg.solve.place_only = cli.place_only;
     cfg.outline_only = cli.outline_only;
+    cfg.diffuser = cli.diffuser.clone();
+    cfg.diffuser_options.height = cli.diffuser_height;
+    cfg.diffuser_options.strip = cli.diffuser_strip;
+    cfg.diffuser_options.clearance = cli.diffuser_clearance;
     cfg.progress = !cli.quiet && std::io::IsTerminal::is_terminal(&std::io::stderr());
     match run(&cfg) {
         Ok(rep) => {

@@ -36,6 +36,9 @@ pub struct Config {
     pub outline_only: bool,
     /// Show a progress bar on a terminal.
     pub progress: bool,
+    /// Write the printable light diffuser (binary STL) here.
+    pub diffuser: Option<PathBuf>,
+    pub diffuser_options: crate::diffuser::DiffuserOptions,
 }
 
 /// The CLI's defaults (its `--help` shows these): no input yet, `board.kicad_pcb`.
@@ -58,6 +61,8 @@ impl Default for Config {
             solve: crate::circuit::solve::SolveOptions::default(),
             outline_only: false,
             progress: false,
+            diffuser: None,
+            diffuser_options: crate::diffuser::DiffuserOptions::default(),
         }
     }
 }
@@ -370,7 +375,14 @@ pub fn check_options(cfg: &Config) -> Result<(), Error> {
         )));
     }
     if !cfg.outline_only {
-        load_module(&cfg.module)?;
+        let m = load_module(&cfg.module)?;
+        if cfg.diffuser.is_some() {
+            cfg.diffuser_options.validate(&m).map_err(Error::Options)?;
+        }
+    } else if cfg.diffuser.is_some() {
+        return Err(Error::Options(
+            "--diffuser houses the LED modules: it cannot go with --outline-only".into(),
+        ));
     }
     if (cfg.drc || cfg.fab.is_some()) && crate::kicad::cli::find().is_none() {
         return Err(crate::kicad::cli::CliError::NotInstalled.into());
@@ -505,6 +517,34 @@ fn build_support(
     )?)
 }
 
+/// The light diffuser of a computed design when `--diffuser` asked for one (its housings
+/// over the design's modules, its plates and strips on the design's faces and hinges).
+pub fn build_diffuser(
+    d: &Design,
+    cfg: &Config,
+) -> Result<Option<crate::diffuser::Diffuser>, Error> {
+    if cfg.diffuser.is_none() {
+        return Ok(None);
+    }
+    let Some(c) = &d.circuit else {
+        return Err(Error::Options(
+            "--diffuser houses the LED modules: it cannot go with --outline-only".into(),
+        ));
+    };
+    let connector = crate::circuit::module::builtin("connector")
+        .ok_or_else(|| Error::Internal("built-in connector module missing".into()))?;
+    crate::diffuser::build(
+        &d.mesh,
+        &d.sheet,
+        &cfg.unfold.hinge,
+        &c.layouts,
+        &load_module(&cfg.module)?,
+        &connector,
+        &cfg.diffuser_options,
+    )
+    .map(Some)
+}
+
 /// The report's figures of a computed design.
 fn report_of(d: &Design, cfg: &Config, rep: &mut Report) {
     rep.faces = d.mesh.faces.len();
@@ -555,9 +595,20 @@ pub fn run(cfg: &Config) -> Result<Report, Error> {
     rep.seconds.fill = secs.fill;
     rep.seconds.support = secs.support;
     report_of(&d, cfg, &mut rep);
+    let diffuser = build_diffuser(&d, cfg)?;
+    if let Some(df) = &diffuser {
+        rep.seconds.diffuser = df.report.seconds;
+        if df.report.thin_walls > 0 {
+            rep.warnings.push(format!(
+                "diffuser: {} housings have a wall thinner than one {} mm extrusion line (neighbours closer than twice the clearance plus a line): print with thin-wall detection (e.g. Arachne), or fewer LEDs (--spacing)",
+                df.report.thin_walls, cfg.diffuser_options.min_wall
+            ));
+        }
+        rep.diffuser = Some(df.report.clone());
+    }
 
     let t = Instant::now();
-    let files = output_files(&d, cfg, support.as_ref(), &name)?;
+    let files = output_files(&d, cfg, support.as_ref(), diffuser.as_ref(), &name)?;
     crate::output::write_all(&files)?;
     rep.outputs
         .extend(files.iter().map(|(p, _)| p.display().to_string()));
@@ -595,13 +646,14 @@ pub fn run(cfg: &Config) -> Result<Report, Error> {
 
 /// Every file a run writes besides the report and the fab package, in the order the report
 /// lists them: the footprint library (boards with parts), the board and its project, the
-/// support STL, the LED map, the debugging drawings. They are written together, all or
+/// support STL, the diffuser STL, the LED map, the debugging drawings. They are written together, all or
 /// nothing ([`crate::output::write_all`]). An LED map left from an earlier run beside a board
 /// that has no LEDs now is removed: it would describe LEDs that are not there.
 fn output_files(
     d: &Design,
     cfg: &Config,
     support: Option<&crate::support::TriMesh>,
+    diffuser: Option<&crate::diffuser::Diffuser>,
     name: &str,
 ) -> Result<Vec<crate::output::OutFile>, Error> {
     let leds: &[crate::circuit::assemble::Led] = d.circuit.as_ref().map_or(&[], |c| &c.leds);
@@ -615,6 +667,11 @@ fn output_files(
     files.extend(crate::kicad::board_files(&d.board, &cfg.output)?);
     if let (Some(path), Some(m)) = (&cfg.support, support) {
         let data = crate::support::stl_bytes(m, name).map_err(Error::Internal)?;
+        files.push((path.clone(), data));
+    }
+    if let (Some(path), Some(df)) = (&cfg.diffuser, diffuser) {
+        let data = crate::support::stl_bytes_titled(&df.mesh, &format!("pcbend diffuser {name}"))
+            .map_err(Error::Internal)?;
         files.push((path.clone(), data));
     }
     let stem = cfg.output.with_extension("");

@@ -40,6 +40,8 @@ pub struct Seconds {
     pub router: f64,
     pub verifier: f64,
     pub support: f64,
+    /// The light diffuser (`--diffuser`).
+    pub diffuser: f64,
     /// Zone fills (part of `write`).
     pub fill: f64,
     pub write: f64,
@@ -71,6 +73,8 @@ pub struct Report {
     pub drc: Option<DrcSummary>,
     pub leds: Option<Leds>,
     pub failures: Option<Failures>,
+    /// The light diffuser (`--diffuser`): parts, housings, triangles, print estimate.
+    pub diffuser: Option<crate::diffuser::DiffuserReport>,
     pub warnings: Vec<String>,
     pub seconds: Seconds,
 }
@@ -111,6 +115,17 @@ impl Report {
             s += &format!(
                 "\n  power: full white {:.2} A, limit {:.2} A ({}), worst drop {:.2} V, worst hinge {:.2} A, up to {:.0} fps",
                 p.full_white_a, p.limit_a, p.limited_by, p.worst_drop_v, p.worst_hinge_a, p.fps_max
+            );
+        }
+        if let Some(d) = &self.diffuser {
+            s += &format!(
+                "\n  diffuser: {} part{}, {} housings, {} triangles, {:.1} cm³ (≥ {:.0} min to print)",
+                d.parts,
+                if d.parts == 1 { "" } else { "s" },
+                d.housings,
+                d.triangles,
+                d.volume_mm3 / 1000.0,
+                d.print_minutes
             );
         }
         if let Some(d) = &self.drc {

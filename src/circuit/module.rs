@@ -113,6 +113,18 @@ pub struct Part {
     /// A connector's current rating per pin, with its source.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pin_rating: Option<PinRating>,
+    /// How far the part's body rises above the board, with its source: what a diffuser
+    /// housing over it must clear ([`crate::diffuser`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub height: Option<PartHeight>,
+}
+
+/// A part's height above the board (the body's top at the datasheet's largest tolerance), mm.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PartHeight {
+    pub source: String,
+    pub mm: f64,
 }
 
 /// An addressable LED's electrical figures from its datasheet.
@@ -477,6 +489,14 @@ impl Module {
                         p.footprint
                     )));
                 }
+            }
+            if let Some(h) = &p.height
+                && !(h.mm.is_finite() && h.mm > 0.0 && h.mm < 100.0 && !h.source.trim().is_empty())
+            {
+                return Err(bad(format!(
+                    "{}: height {} mm must be positive and name its source",
+                    p.footprint, h.mm
+                )));
             }
             if let Some((a, b)) = fp.courtyard() {
                 for c in [a, DVec2::new(a.x, b.y), b, DVec2::new(b.x, a.y)] {

@@ -48,7 +48,7 @@ use shell::open_faces;
 use std::io;
 use std::path::PathBuf;
 
-pub use stl::{stl_bytes, write_stl};
+pub use stl::{stl_bytes, stl_bytes_titled, welded_f32, write_stl};
 
 /// A hinge edge of the unfolding and the rigid width `w_r` of its kerf pattern
 /// (4.4 mm for a full hinge, 1.7 mm for a half hinge).

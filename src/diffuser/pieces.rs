@@ -1,0 +1,154 @@
+//! The diffuser's flat outline: every trimmed face of a patch as a plate and every hinge as a
+//! strip, in the board's own coordinates. A strip is the hinge's band between the two
+//! trimmed edges it joins (`u` from 0 to the hinge width, `s` over the hinge length, the
+//! frame of [`crate::hinge`]), so the diffuser folds on the board's own hinge lines: the
+//! plates stop at the same trims the board's faces do.
+//!
+//! A strip's corners lie on its faces' trimmed edges; they are inserted into those faces'
+//! outlines, so plate and strip share their common edge point for point (the solid built
+//! from them is then watertight along it).
+
+use glam::DVec2;
+
+use super::snap;
+use crate::hinge::HingeSpec;
+use crate::unfold::Patch;
+
+/// What a piece of the outline is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PieceKind {
+    /// The plate of this mesh face.
+    Face(usize),
+    /// The strip of this hinge (index in `patch.hinges`).
+    Strip(usize),
+}
+
+/// One piece: a counter-clockwise ring, vertices on the snapping grid.
+#[derive(Clone, Debug)]
+pub struct Piece {
+    pub kind: PieceKind,
+    pub ring: Vec<DVec2>,
+}
+
+/// The corners of hinge `h`'s strip: parent side (`u = 0`) at `s = ∓L/2`, then child side.
+fn strip_corners(h: &crate::unfold::PlacedHinge, spec: &HingeSpec) -> [DVec2; 4] {
+    let a = h.length / 2.0;
+    let w = spec.width(h.kind);
+    [
+        DVec2::new(0.0, -a),
+        DVec2::new(w, -a),
+        DVec2::new(w, a),
+        DVec2::new(0.0, a),
+    ]
+    .map(|q| snap(h.to_sheet(q)))
+}
+
+/// The plates and strips of one patch: faces in patch order, then the strips.
+pub fn pieces(patch: &Patch, spec: &HingeSpec, face_edges: &[[usize; 3]]) -> Vec<Piece> {
+    // points to insert per (face, local edge): (parameter along the edge, point)
+    let mut extra: Vec<[Vec<(f64, DVec2)>; 3]> = vec![Default::default(); patch.faces.len()];
+    let idx = |f: usize| patch.faces.iter().position(|p| p.face == f);
+    let mut strips = Vec::new();
+    for (hi, h) in patch.hinges.iter().enumerate() {
+        let c = strip_corners(h, spec);
+        for (face, pts) in [(h.parent, [c[0], c[3]]), (h.child, [c[1], c[2]])] {
+            let (Some(i), Some(k)) = (
+                idx(face),
+                face_edges[face].iter().position(|&e| e == h.edge),
+            ) else {
+                continue;
+            };
+            let t = patch.faces[i].trimmed;
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            for p in pts {
+                let s = (p - a).dot(b - a) / (b - a).length_squared();
+                extra[i][k].push((s, p));
+            }
+        }
+        strips.push(Piece {
+            kind: PieceKind::Strip(hi),
+            ring: c.to_vec(),
+        });
+    }
+    let mut out: Vec<Piece> = patch
+        .faces
+        .iter()
+        .zip(extra)
+        .map(|(pl, mut ex)| {
+            let mut ring = Vec::new();
+            for (k, on_edge) in ex.iter_mut().enumerate() {
+                ring.push(snap(pl.trimmed[k]));
+                on_edge.sort_by(|x, y| x.0.total_cmp(&y.0));
+                for &(_, p) in on_edge.iter() {
+                    if ring.last() != Some(&p) && p != snap(pl.trimmed[(k + 1) % 3]) {
+                        ring.push(p);
+                    }
+                }
+            }
+            if ring.len() > 1 && ring.first() == ring.last() {
+                ring.pop();
+            }
+            Piece {
+                kind: PieceKind::Face(pl.face),
+                ring,
+            }
+        })
+        .collect();
+    out.extend(strips);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::signed_area;
+    use crate::testmesh;
+    use crate::unfold::{UnfoldOptions, unfold};
+
+    /// On the example icosahedron (one patch, 19 half hinges): 20 plates and 19 strips, all
+    /// counter-clockwise; each strip's corners are vertices of both faces it joins; the
+    /// strips' area is length × width of their hinge and the plates' area that of the
+    /// trimmed faces.
+    #[test]
+    fn plates_and_strips_share_their_edges() {
+        let mesh = testmesh::icosahedron(35.0);
+        let (sheet, _) = unfold(&mesh, &UnfoldOptions::default()).unwrap();
+        let spec = HingeSpec::default();
+        let p = &sheet.patches[0];
+        let ps = pieces(p, &spec, &mesh.face_edges);
+        assert_eq!(ps.len(), p.faces.len() + p.hinges.len());
+        for pc in &ps {
+            assert!(signed_area(&pc.ring) > 0.0, "{:?}", pc.kind);
+        }
+        let ring_of = |f: usize| {
+            &ps.iter()
+                .find(|x| x.kind == PieceKind::Face(f))
+                .unwrap()
+                .ring
+        };
+        for (hi, h) in p.hinges.iter().enumerate() {
+            let s = ps.iter().find(|x| x.kind == PieceKind::Strip(hi)).unwrap();
+            let area = signed_area(&s.ring);
+            let want = h.length * spec.width(h.kind);
+            // corners move by up to half a grid step when snapped
+            let perimeter = 2.0 * (h.length + spec.width(h.kind));
+            assert!(
+                (area - want).abs() < perimeter * crate::diffuser::GRID,
+                "{area} vs {want}"
+            );
+            for q in [s.ring[0], s.ring[3]] {
+                assert!(ring_of(h.parent).contains(&q), "parent lacks strip corner");
+            }
+            for q in [s.ring[1], s.ring[2]] {
+                assert!(ring_of(h.child).contains(&q), "child lacks strip corner");
+            }
+        }
+        for f in &p.faces {
+            let a = signed_area(ring_of(f.face));
+            let perimeter: f64 = (0..3)
+                .map(|k| (f.trimmed[k] - f.trimmed[(k + 1) % 3]).length())
+                .sum();
+            assert!((a - signed_area(&f.trimmed)).abs() < perimeter * crate::diffuser::GRID);
+        }
+    }
+}
