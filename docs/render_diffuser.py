@@ -117,13 +117,13 @@ def main():
         cx, cy = c[k, 0], c[k, 1]
     else:
         cx, cy = centre[0], centre[1]
-    close = render(without_lids(tris), (620, 620), 50, -25, window=(cx, cy, 11.0))
+    close = render(without_lids(tris), (620, 620), 50, -25, window=(cx, cy, 13.0))
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axs = plt.subplots(1, 2, figsize=(13.8, 6.2), dpi=100, gridspec_kw={"width_ratios": [760, 620]})
+    fig, axs = plt.subplots(1, 2, figsize=(13.8, 6.6), dpi=90, gridspec_kw={"width_ratios": [760, 620]})
     for ax, im, title in [
         (axs[0], whole, "the whole part, as printed (plates, folding strips, housings)"),
         (axs[1], close, "close-up with the lids cut away: a cavity over every module, a hinge strip"),
@@ -131,7 +131,7 @@ def main():
         ax.imshow(im, interpolation="lanczos")
         ax.set_title(title, fontsize=10)
         ax.set_axis_off()
-    fig.tight_layout()
+    fig.tight_layout(pad=1.5)
     fig.savefig(dst)
 
 

@@ -11,6 +11,7 @@
 //!                 │                                   └──► circuit::chain::plan ──► FaceTask per face
 //!                 │     circuit::solve::layout_face: place ─► order ─► verify ──► FaceLayout
 //!                 │     circuit::assemble ──► footprints, tracks, vias, zones ──► Board, Led ──► power::analyse
+//!                 │     diffuser::build (Sheet, FaceLayouts, part heights) ──► TriMesh (diffuser STL)
 //!                 ├──► support::build_support ──► TriMesh (STL)
 //!                 └──► ledmap::build (with Sheet, Led) ──► LedMapFile (json, csv)
 //! Board ──► fill::fill_zones (filled_polygons) ──► kicad::board_files ──┐

@@ -38,6 +38,9 @@
 //!   written as the `LCSC` footprint property); `at` the footprint origin in the module frame;
 //!   `rotation` degrees CCW in the module frame (added to the module's angle); `pads` maps pad
 //!   numbers to roles `VCC`, `GND`, `DIN`, `DOUT` (pads not listed stay unconnected).
+//!   `height` (optional): `{"mm": …, "source": …}`, how far the part's body rises above the
+//!   board at its datasheet's largest tolerance; the diffuser's housings must clear the
+//!   tallest part (`--diffuser` needs it on every part).
 //!   An LED gives its `pinout` instead: the part's own pin functions (`DIN`, `DOUT`, `VDD`,
 //!   `GND`) by pad number, with the `source` they come from (datasheet, KiCad library); the
 //!   pad roles follow from it (`VDD` → `VCC`), so the pin map is written once, beside its

@@ -16,7 +16,6 @@ use glam::DVec2;
 use i_overlay::core::fill_rule::FillRule;
 use i_overlay::core::overlay::{Overlay, ShapeType};
 use i_overlay::i_float::int::point::IntPoint;
-use spade::handles::FixedVertexHandle;
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 
 use super::GRID;
@@ -64,30 +63,32 @@ pub fn arrange(rings: &[(Group, &[DVec2])]) -> Result<Arrangement, String> {
         .map(|e| (e.a, e.b))
         .collect();
     edges.sort_by_key(|(a, b)| (a.x, a.y, b.x, b.y));
-    let mut cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::new();
-    let mut handles: BTreeMap<(i64, i64), FixedVertexHandle> = BTreeMap::new();
-    let mut insert = |cdt: &mut ConstrainedDelaunayTriangulation<Point2<f64>>, p: IntPoint<i64>| {
-        if let Some(h) = handles.get(&(p.x, p.y)) {
-            return Ok(*h);
-        }
-        let q = Point2::new(p.x as f64 * GRID, p.y as f64 * GRID);
-        let h = cdt
-            .insert(q)
-            .map_err(|e| format!("cannot triangulate the diffuser outline at {q:?}: {e:?}"))?;
-        handles.insert((p.x, p.y), h);
-        Ok::<_, String>(h)
+    // distinct grid points in first-use order, and the edges between them
+    let mut ids: BTreeMap<(i64, i64), usize> = BTreeMap::new();
+    let mut verts = Vec::new();
+    let mut id = |p: IntPoint<i64>| {
+        *ids.entry((p.x, p.y)).or_insert_with(|| {
+            verts.push(Point2::new(p.x as f64 * GRID, p.y as f64 * GRID));
+            verts.len() - 1
+        })
     };
-    let mut ends = Vec::with_capacity(edges.len());
-    for (a, b) in edges {
-        ends.push((insert(&mut cdt, a)?, insert(&mut cdt, b)?));
+    let pairs: Vec<[usize; 2]> = edges
+        .iter()
+        .map(|&(a, b)| [id(a), id(b)])
+        .filter(|[a, b]| a != b)
+        .collect();
+    let n_verts = verts.len();
+    let mut crossing = false;
+    let cdt =
+        ConstrainedDelaunayTriangulation::<Point2<f64>>::try_bulk_load_cdt(verts, pairs, |_| {
+            crossing = true
+        })
+        .map_err(|e| format!("cannot triangulate the diffuser outline: {e:?}"))?;
+    if crossing {
+        return Err("the noded diffuser outline has crossing edges".into());
     }
-    for (a, b) in ends {
-        if a != b && cdt.try_add_constraint(a, b).is_empty() && !cdt.exists_constraint(a, b) {
-            return Err("the noded diffuser outline has crossing edges".into());
-        }
-    }
-    if cdt.num_vertices() != handles.len() {
-        return Err("the diffuser triangulation added vertices off the grid".into());
+    if cdt.num_vertices() != n_verts {
+        return Err("the diffuser triangulation lost or added vertices".into());
     }
     let points: Vec<DVec2> = cdt
         .vertices()

@@ -3,7 +3,6 @@
 
 use super::{DEGENERATE_REL, TriMesh};
 use glam::DVec3;
-use std::collections::BTreeSet;
 
 impl TriMesh {
     /// Closed, consistently oriented, 2-manifold (edge-wise), no degenerate triangles,
@@ -16,7 +15,7 @@ impl TriMesh {
             return Err(format!("vertex {i} is not finite"));
         }
         let n = self.vertices.len();
-        let mut directed = BTreeSet::new();
+        let mut directed = Vec::with_capacity(3 * self.triangles.len());
         for (ti, t) in self.triangles.iter().enumerate() {
             if t.iter().any(|&i| i >= n) {
                 return Err(format!("triangle {ti} has an out-of-range vertex index"));
@@ -33,18 +32,23 @@ impl TriMesh {
                 return Err(format!("triangle {ti} is degenerate"));
             }
             for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                if !directed.insert((a, b)) {
-                    return Err(format!(
-                        "directed edge {a}->{b} used twice (non-manifold or inconsistent orientation)"
-                    ));
-                }
+                directed.push((t[k], t[(k + 1) % 3]));
             }
         }
-        for &(a, b) in &directed {
-            if !directed.contains(&(b, a)) {
-                return Err(format!("edge {a}-{b} is used by only one triangle (hole)"));
-            }
+        // sorted once, the edge list answers both questions by search (a set of all edges
+        // was several times slower on the 100k-triangle diffusers)
+        directed.sort_unstable();
+        if let Some(w) = directed.windows(2).find(|w| w[0] == w[1]) {
+            let (a, b) = w[0];
+            return Err(format!(
+                "directed edge {a}->{b} used twice (non-manifold or inconsistent orientation)"
+            ));
+        }
+        if let Some(&(a, b)) = directed
+            .iter()
+            .find(|&&(a, b)| directed.binary_search(&(b, a)).is_err())
+        {
+            return Err(format!("edge {a}-{b} is used by only one triangle (hole)"));
         }
         let vol = self.signed_volume();
         if vol.is_nan() || vol <= 0.0 {

@@ -673,3 +673,33 @@ fn stl_roundtrip() {
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The checker on a tetrahedron: closed and outward passes; a missing triangle is a hole, a
+/// flipped one uses an edge twice in one direction, all flipped is inside out.
+#[test]
+fn checker_finds_holes_flips_and_inside_out() {
+    let tet = TriMesh {
+        vertices: vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z],
+        triangles: vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
+    };
+    tet.check_closed_manifold().unwrap();
+    let mut hole = tet.clone();
+    hole.triangles.pop();
+    assert!(hole.check_closed_manifold().unwrap_err().contains("hole"));
+    let mut flip = tet.clone();
+    flip.triangles[1] = [0, 3, 1];
+    assert!(
+        flip.check_closed_manifold()
+            .unwrap_err()
+            .contains("used twice")
+    );
+    let mut out = tet.clone();
+    for t in &mut out.triangles {
+        t.swap(1, 2);
+    }
+    assert!(
+        out.check_closed_manifold()
+            .unwrap_err()
+            .contains("inside out")
+    );
+}
