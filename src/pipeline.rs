@@ -541,6 +541,7 @@ pub fn build_diffuser(
         &load_module(&cfg.module)?,
         &connector,
         &cfg.diffuser_options,
+        cfg.unfold.board_thickness,
     )
     .map(Some)
 }
@@ -602,6 +603,12 @@ pub fn run(cfg: &Config) -> Result<Report, Error> {
             rep.warnings.push(format!(
                 "diffuser: {} housings have a wall thinner than one {} mm extrusion line (neighbours closer than twice the clearance plus a line): print with thin-wall detection (e.g. Arachne), or fewer LEDs (--spacing)",
                 df.report.thin_walls, cfg.diffuser_options.min_wall
+            ));
+        }
+        if df.report.fold_collisions > 0 {
+            rep.warnings.push(format!(
+                "diffuser: folded, {} pairs of plates/housings of neighbouring faces overlap (up to {:.2} mm) at concave folds or cuts: the part will not close there; a lower --diffuser-height shrinks the housings' share",
+                df.report.fold_collisions, df.report.fold_worst_overlap
             ));
         }
         rep.diffuser = Some(df.report.clone());

@@ -63,7 +63,7 @@ fn slab(mesh: &Mesh, sheet: &Sheet, f: usize, t: f64) -> Slab {
     Slab::prism(tri, mesh.face_normal(f), t)
 }
 
-fn interval(verts: &[DVec3; 6], axis: DVec3) -> (f64, f64) {
+fn interval(verts: &[DVec3], axis: DVec3) -> (f64, f64) {
     verts
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
@@ -75,9 +75,23 @@ fn interval(verts: &[DVec3; 6], axis: DVec3) -> (f64, f64) {
 /// Largest separation of the two slabs over all candidate axes: positive when they are
 /// apart (by at least that much), negative when they overlap (by at most that much).
 fn separation(a: &Slab, b: &Slab) -> f64 {
-    let mut axes: Vec<DVec3> = a.normals.iter().chain(&b.normals).copied().collect();
-    for ea in &a.edges {
-        for eb in &b.edges {
+    convex_separation(
+        (&a.verts, &a.edges, &a.normals),
+        (&b.verts, &b.edges, &b.normals),
+    )
+}
+
+/// A convex polyhedron for the separating-axis test: its vertices, edge directions and face
+/// normals.
+pub(crate) type Convex<'a> = (&'a [DVec3], &'a [DVec3], &'a [DVec3]);
+
+/// Largest separation of two convex polyhedra over their face normals and the cross
+/// products of their edge directions: positive when apart (by at least that much), negative
+/// when they overlap (by at most that much).
+pub(crate) fn convex_separation(a: Convex, b: Convex) -> f64 {
+    let mut axes: Vec<DVec3> = a.2.iter().chain(b.2).copied().collect();
+    for ea in a.1 {
+        for eb in b.1 {
             axes.push(ea.cross(*eb));
         }
     }
@@ -88,11 +102,28 @@ fn separation(a: &Slab, b: &Slab) -> f64 {
             continue;
         }
         let ax = ax / len;
-        let (a0, a1) = interval(&a.verts, ax);
-        let (b0, b1) = interval(&b.verts, ax);
+        let (a0, a1) = interval(a.0, ax);
+        let (b0, b1) = interval(b.0, ax);
         best = best.max((b0 - a1).max(a0 - b1));
     }
     best
+}
+
+/// Pairs of faces (a < b) that share a vertex: the faces whose folded pieces can meet.
+pub(crate) fn vertex_sharing_pairs(mesh: &Mesh) -> BTreeSet<(usize, usize)> {
+    let mut by_vertex = vec![Vec::new(); mesh.vertices.len()];
+    for (f, tri) in mesh.faces.iter().enumerate() {
+        for &v in tri {
+            by_vertex[v].push(f);
+        }
+    }
+    by_vertex
+        .iter()
+        .flat_map(|fs| {
+            fs.iter()
+                .flat_map(move |&a| fs.iter().filter(move |&&b| a < b).map(move |&b| (a, b)))
+        })
+        .collect()
 }
 
 /// Runs the check; `tol` is how far two slabs may interpenetrate (rounding), mm. Errors
@@ -108,19 +139,7 @@ pub fn check(
     let slabs: Vec<Slab> = (0..mesh.faces.len())
         .map(|f| slab(mesh, sheet, f, thickness))
         .collect();
-    let mut by_vertex = vec![Vec::new(); mesh.vertices.len()];
-    for (f, tri) in mesh.faces.iter().enumerate() {
-        for &v in tri {
-            by_vertex[v].push(f);
-        }
-    }
-    let pairs: BTreeSet<(usize, usize)> = by_vertex
-        .iter()
-        .flat_map(|fs| {
-            fs.iter()
-                .flat_map(move |&a| fs.iter().filter(move |&&b| a < b).map(move |&b| (a, b)))
-        })
-        .collect();
+    let pairs = vertex_sharing_pairs(mesh);
     let mut min_sep = f64::INFINITY;
     for &(a, b) in &pairs {
         let s = separation(&slabs[a], &slabs[b]);

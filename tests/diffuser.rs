@@ -245,6 +245,8 @@ fn check(label: &str, d: &Design, cfg: &Config) {
         .check_closed_manifold()
         .unwrap_or_else(|e| panic!("{label}: {e}"));
     assert_eq!(df.report.triangles, tris.len());
+    // both test meshes are convex where they fold: folded, nothing meets
+    assert_eq!(df.report.fold_collisions, 0, "{label}: {:?}", df.report);
 
     let module = pipeline::load_module(&cfg.module).unwrap();
     let mods = modules(d, &module);

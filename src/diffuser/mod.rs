@@ -36,14 +36,16 @@
 //! * height 3.0 mm: room under the 0.6 mm lid for the tallest built-in part (the WS2812B,
 //!   1.7 mm at most, module data) with an air gap that lets the light spread.
 //!
-//! Not modelled: how the strip itself bends. It folds like the board's hinge between the
-//! same lines; its outer fibre stretches by `strip · bend / (2 · hinge width)` if it bends
-//! into an even arc (reported as `max_strip_strain`, to compare with the filament's
-//! elongation at break), and housings near a concave fold are not tested against each
-//! other in 3D.
+//! Folded onto the mesh, the plates and housings of faces that share a vertex are tested
+//! against each other and against the boards ([`fold`]); overlaps (tall housings near a
+//! sharp concave fold) are counted and warned about. Not modelled: how the strip itself
+//! bends. It folds like the board's hinge between the same lines; its outer fibre stretches
+//! by `strip · bend / (2 · hinge width)` if it bends into an even arc (reported as
+//! `max_strip_strain`, to compare with the filament's elongation at break).
 
 pub mod arrange;
 pub mod columns;
+pub mod fold;
 pub mod housing;
 pub mod pieces;
 pub mod solid;
@@ -189,6 +191,10 @@ pub struct DiffuserReport {
     pub print_minutes: f64,
     /// Largest outer-fibre strain of a strip bent evenly over its hinge (fraction).
     pub max_strip_strain: f64,
+    /// Folded onto the mesh: pieces of different faces that overlap (plates, housings,
+    /// boards; [`fold`]), and the deepest overlap, mm.
+    pub fold_collisions: usize,
+    pub fold_worst_overlap: f64,
     pub height: f64,
     pub strip: f64,
     pub clearance: f64,
@@ -209,7 +215,7 @@ pub struct Diffuser {
 }
 
 /// Builds the diffuser for the solved faces `layouts` of `sheet` (modules of type `module`,
-/// the connector `connector`). Errors: a bad option or a housing that does not fit inside its
+/// the connector `connector`, on a board `board` thick). Errors: a bad option or a housing that does not fit inside its
 /// face (`Error::Options`), a solid that fails its closed-manifold check (`Error::Internal`).
 pub fn build(
     mesh: &Mesh,
@@ -219,6 +225,7 @@ pub fn build(
     module: &Module,
     connector: &Module,
     opts: &DiffuserOptions,
+    board: f64,
 ) -> Result<Diffuser, Error> {
     let t0 = Instant::now();
     opts.validate(module).map_err(Error::Options)?;
@@ -281,6 +288,15 @@ pub fn build(
                 "the diffuser solid is not a closed 2-manifold as written: {e}"
             ))
         })?;
+    let folded = fold::check(
+        mesh,
+        sheet,
+        &housings,
+        opts.plate,
+        opts.height,
+        board,
+        crate::foldback::tolerance(mesh),
+    );
     let volume = solid.signed_volume();
     let [line, layer, speed] = PRINT_LINE;
     let report = DiffuserReport {
@@ -291,6 +307,8 @@ pub fn build(
         volume_mm3: volume,
         print_minutes: volume / (line * layer * speed) / 60.0,
         max_strip_strain: max_strip_strain(mesh, sheet, spec, opts.strip),
+        fold_collisions: folded.collisions,
+        fold_worst_overlap: folded.worst_overlap,
         height: opts.height,
         strip: opts.strip,
         clearance: opts.clearance,
