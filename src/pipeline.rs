@@ -38,6 +38,9 @@ pub struct Config {
     pub outline_only: bool,
     /// Show a progress bar on a terminal.
     pub progress: bool,
+    /// Write the printable light diffuser (binary STL) here.
+    pub diffuser: Option<PathBuf>,
+    pub diffuser_options: crate::diffuser::DiffuserOptions,
 }
 
 /// The CLI's defaults (its `--help` shows these): no input yet, `board.kicad_pcb`.
@@ -61,6 +64,8 @@ impl Default for Config {
             solve: crate::circuit::solve::SolveOptions::default(),
             outline_only: false,
             progress: false,
+            diffuser: None,
+            diffuser_options: crate::diffuser::DiffuserOptions::default(),
         }
     }
 }
@@ -388,7 +393,14 @@ pub fn check_options(cfg: &Config) -> Result<(), Error> {
         )));
     }
     if !cfg.outline_only {
-        load_module(&cfg.module)?;
+        let m = load_module(&cfg.module)?;
+        if cfg.diffuser.is_some() {
+            cfg.diffuser_options.validate(&m).map_err(Error::Options)?;
+        }
+    } else if cfg.diffuser.is_some() {
+        return Err(Error::Options(
+            "--diffuser houses the LED modules: it cannot go with --outline-only".into(),
+        ));
     }
     if (cfg.drc || cfg.fab.is_some()) && crate::kicad::cli::find().is_none() {
         return Err(crate::kicad::cli::CliError::NotInstalled.into());
@@ -528,6 +540,35 @@ fn build_support(d: &Design, cfg: &Config) -> Result<crate::support::Support, Er
     )?)
 }
 
+/// The light diffuser of a computed design when `--diffuser` asked for one (its housings
+/// over the design's modules, its plates and strips on the design's faces and hinges).
+pub fn build_diffuser(
+    d: &Design,
+    cfg: &Config,
+) -> Result<Option<crate::diffuser::Diffuser>, Error> {
+    if cfg.diffuser.is_none() {
+        return Ok(None);
+    }
+    let Some(c) = &d.circuit else {
+        return Err(Error::Options(
+            "--diffuser houses the LED modules: it cannot go with --outline-only".into(),
+        ));
+    };
+    let connector = crate::circuit::module::builtin("connector")
+        .ok_or_else(|| Error::Internal("built-in connector module missing".into()))?;
+    crate::diffuser::build(
+        &d.mesh,
+        &d.sheet,
+        &cfg.unfold.hinge,
+        &c.layouts,
+        &load_module(&cfg.module)?,
+        &connector,
+        &cfg.diffuser_options,
+        cfg.unfold.board_thickness,
+    )
+    .map(Some)
+}
+
 /// The report's figures of a computed design.
 fn report_of(d: &Design, cfg: &Config, rep: &mut Report) {
     rep.faces = d.mesh.faces.len();
@@ -618,8 +659,32 @@ pub fn run(cfg: &Config) -> Result<Report, Error> {
             .collect(),
     });
 
+    let diffuser = build_diffuser(&d, cfg)?;
+    if let Some(df) = &diffuser {
+        rep.seconds.diffuser = df.report.seconds;
+        if df.report.thin_walls > 0 {
+            rep.warnings.push(format!(
+                "diffuser: {} housings have a wall thinner than one {} mm extrusion line (neighbours closer than twice the clearance plus a line): print with thin-wall detection (e.g. Arachne), or fewer LEDs (--spacing)",
+                df.report.thin_walls, cfg.diffuser_options.min_wall
+            ));
+        }
+        if df.report.fold_collisions > 0 {
+            rep.warnings.push(format!(
+                "diffuser: folded, {} pairs of plates/housings of neighbouring faces overlap (up to {:.2} mm) at concave folds or cuts: the part will not close there; a lower --diffuser-height shrinks the housings' share",
+                df.report.fold_collisions, df.report.fold_worst_overlap
+            ));
+        }
+        rep.diffuser = Some(df.report.clone());
+    }
+
     let t = Instant::now();
-    let files = output_files(&d, cfg, support.as_ref().map(|s| &s.mesh), &name)?;
+    let files = output_files(
+        &d,
+        cfg,
+        support.as_ref().map(|s| &s.mesh),
+        diffuser.as_ref(),
+        &name,
+    )?;
     crate::output::write_all(&files)?;
     rep.outputs
         .extend(files.iter().map(|(p, _)| p.display().to_string()));
@@ -680,13 +745,14 @@ pub fn run(cfg: &Config) -> Result<Report, Error> {
 
 /// Every file a run writes besides the report and the fab package, in the order the report
 /// lists them: the footprint library (boards with parts), the board and its project, the
-/// support STL, the LED map, the debugging drawings. They are written together, all or
+/// support STL, the diffuser STL, the LED map, the debugging drawings. They are written together, all or
 /// nothing ([`crate::output::write_all`]). An LED map left from an earlier run beside a board
 /// that has no LEDs now is removed: it would describe LEDs that are not there.
 fn output_files(
     d: &Design,
     cfg: &Config,
     support: Option<&crate::support::TriMesh>,
+    diffuser: Option<&crate::diffuser::Diffuser>,
     name: &str,
 ) -> Result<Vec<crate::output::OutFile>, Error> {
     let leds: &[crate::circuit::assemble::Led] = d.circuit.as_ref().map_or(&[], |c| &c.leds);
@@ -704,6 +770,11 @@ fn output_files(
     }
     if let (Some(path), Some(m)) = (&cfg.support, support) {
         let data = crate::support::stl_bytes(m, name).map_err(Error::Internal)?;
+        files.push((path.clone(), data));
+    }
+    if let (Some(path), Some(df)) = (&cfg.diffuser, diffuser) {
+        let data = crate::support::stl_bytes_titled(&df.mesh, &format!("pcbend diffuser {name}"))
+            .map_err(Error::Internal)?;
         files.push((path.clone(), data));
     }
     let stem = cfg.output.with_extension("");

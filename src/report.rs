@@ -40,6 +40,8 @@ pub struct Seconds {
     pub router: f64,
     pub verifier: f64,
     pub support: f64,
+    /// The light diffuser (`--diffuser`).
+    pub diffuser: f64,
     /// Zone fills (part of `write`).
     pub fill: f64,
     pub write: f64,
@@ -98,6 +100,8 @@ pub struct Report {
     pub support: Option<SupportSummary>,
     pub leds: Option<Leds>,
     pub failures: Option<Failures>,
+    /// The light diffuser (`--diffuser`): parts, housings, triangles, print estimate.
+    pub diffuser: Option<crate::diffuser::DiffuserReport>,
     pub warnings: Vec<String>,
     pub seconds: Seconds,
 }
@@ -183,6 +187,17 @@ impl Report {
                 };
                 s += &format!("; connector pocket on face {} ({way})", p.face);
             }
+        }
+        if let Some(d) = &self.diffuser {
+            s += &format!(
+                "\n  diffuser: {} part{}, {} housings, {} triangles, {:.1} cm³ (≥ {:.0} min to print)",
+                d.parts,
+                if d.parts == 1 { "" } else { "s" },
+                d.housings,
+                d.triangles,
+                d.volume_mm3 / 1000.0,
+                d.print_minutes
+            );
         }
         if let Some(d) = &self.drc {
             s += &format!(

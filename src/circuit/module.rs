@@ -38,6 +38,9 @@
 //!   written as the `LCSC` footprint property); `at` the footprint origin in the module frame;
 //!   `rotation` degrees CCW in the module frame (added to the module's angle); `pads` maps pad
 //!   numbers to roles `VCC`, `GND`, `DIN`, `DOUT` (pads not listed stay unconnected).
+//!   `height` (optional): `{"mm": …, "source": …}`, how far the part's body rises above the
+//!   board at its datasheet's largest tolerance; the diffuser's housings must clear the
+//!   tallest part (`--diffuser` needs it on every part).
 //!   An LED gives its `pinout` instead: the part's own pin functions (`DIN`, `DOUT`, `VDD`,
 //!   `GND`) by pad number, with the `source` they come from (datasheet, KiCad library); the
 //!   pad roles follow from it (`VDD` → `VCC`), so the pin map is written once, beside its
@@ -117,6 +120,18 @@ pub struct Part {
     /// support's pocket under it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tail: Option<PinTail>,
+    /// How far the part's body rises above the board, with its source: what a diffuser
+    /// housing over it must clear ([`crate::diffuser`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub height: Option<PartHeight>,
+}
+
+/// A part's height above the board (the body's top at the datasheet's largest tolerance), mm.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PartHeight {
+    pub source: String,
+    pub mm: f64,
 }
 
 /// An addressable LED's electrical figures from its datasheet.
@@ -499,6 +514,14 @@ impl Module {
                         p.footprint
                     )));
                 }
+            }
+            if let Some(h) = &p.height
+                && !(h.mm.is_finite() && h.mm > 0.0 && h.mm < 100.0 && !h.source.trim().is_empty())
+            {
+                return Err(bad(format!(
+                    "{}: height {} mm must be positive and name its source",
+                    p.footprint, h.mm
+                )));
             }
             if let Some((a, b)) = fp.courtyard() {
                 for c in [a, DVec2::new(a.x, b.y), b, DVec2::new(b.x, a.y)] {
