@@ -76,6 +76,7 @@ impl Error {
             Error::Unfold(u) => match u {
                 UnfoldError::BadOption { .. } | UnfoldError::NoSuchFace { .. } => exit::USAGE,
                 UnfoldError::FoldedBack { .. } => exit::MESH,
+                UnfoldError::Internal(_) => exit::INTERNAL,
                 UnfoldError::HingeTooShort { .. }
                 | UnfoldError::FaceTooSmall { .. }
                 | UnfoldError::FaceTooLargeForBoard { .. }

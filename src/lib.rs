@@ -12,10 +12,10 @@
 //!                 │     circuit::solve::layout_face: place ─► order ─► verify ──► FaceLayout
 //!                 │     circuit::assemble ──► footprints, tracks, vias, zones ──► Board, Led ──► power::analyse
 //!                 │     diffuser::build (Sheet, FaceLayouts, part heights) ──► TriMesh (diffuser STL)
-//!                 ├──► support::build_support ──► TriMesh (STL)
+//!                 ├──► assembly::{face_labels, pockets} ─► support::build_assembly_support ──► Support (TriMesh STL)
 //!                 └──► ledmap::build (with Sheet, Led) ──► LedMapFile (json, csv)
-//! Board ──► fill::fill_zones (filled_polygons) ──► kicad::board_files ──┐
-//! TriMesh, LedMapFile, svg ─────────────────────────────────────────┴──► output::write_all ──► kicad::cli (--drc) ──► fab (--fab)
+//! Board ──► fill::fill_zones (filled_polygons) ──► patches::split (one Board per patch) ──► kicad::board_files ──┐
+//! TriMesh, LedMapFile, svg ──────────────────────────────────────────────────────────────────────────────────────┴──► output::write_all ──► kicad::cli (--drc) ──► fab (--fab)
 //! NAME.leds.json ──► light (pcbend light: shaders, previews, DDP/serial, map exports)
 //! ```
 //!

@@ -241,8 +241,7 @@ pub fn load_module(name: &str) -> Result<crate::circuit::module::Module, Error> 
 pub fn circuit(d: &mut Design, cfg: &Config) -> Result<(), Error> {
     use rayon::prelude::*;
     let module = load_module(&cfg.module)?;
-    let connector = crate::circuit::module::builtin("connector")
-        .ok_or_else(|| Error::Internal("built-in connector module missing".into()))?;
+    let connector = connector_module()?;
     let tasks = crate::circuit::chain::plan(&d.sheet, &cfg.unfold.hinge, &d.mesh.face_edges);
     let bar = if cfg.progress {
         let b = indicatif::ProgressBar::new(tasks.len() as u64);
@@ -554,8 +553,7 @@ pub fn build_diffuser(
             "--diffuser houses the LED modules: it cannot go with --outline-only".into(),
         ));
     };
-    let connector = crate::circuit::module::builtin("connector")
-        .ok_or_else(|| Error::Internal("built-in connector module missing".into()))?;
+    let connector = connector_module()?;
     crate::diffuser::build(
         &d.mesh,
         &d.sheet,
@@ -569,8 +567,15 @@ pub fn build_diffuser(
     .map(Some)
 }
 
+/// The built-in connector module (one per patch, `J1`, `J2`, …).
+fn connector_module() -> Result<crate::circuit::module::Module, Error> {
+    crate::circuit::module::builtin("connector")
+        .ok_or_else(|| Error::Internal("built-in connector module missing".into()))
+}
+
 /// The report's figures of a computed design.
-fn report_of(d: &Design, cfg: &Config, rep: &mut Report) {
+fn report_of(d: &Design, cfg: &Config, rep: &mut Report) -> Result<(), Error> {
+    let connector = connector_module()?;
     rep.faces = d.mesh.faces.len();
     rep.closed = d.mesh.is_closed();
     rep.patches = d.sheet.patches.len();
@@ -600,10 +605,7 @@ fn report_of(d: &Design, cfg: &Config, rep: &mut Report) {
                     .to_string(),
                 width_mm: pb.size.x,
                 height_mm: pb.size.y,
-                connector: (pb.board.footprints.iter())
-                    .find(|f| f.bom.tht)
-                    .map(|f| f.reference.clone())
-                    .unwrap_or_default(),
+                connector: connector.reference(pb.patch + 1),
                 first_led: on.iter().min().copied(),
                 last_led: on.iter().max().copied(),
                 leds: on.len(),
@@ -617,6 +619,7 @@ fn report_of(d: &Design, cfg: &Config, rep: &mut Report) {
         rep.failures = Some(c.failures.clone());
         [rep.seconds.placer, rep.seconds.router, rep.seconds.verifier] = c.cpu;
     }
+    Ok(())
 }
 
 /// Runs everything and writes the outputs: options, load, compute, write, then DRC and the
@@ -644,7 +647,7 @@ pub fn run(cfg: &Config) -> Result<Report, Error> {
     rep.seconds.circuit = secs.circuit;
     rep.seconds.fill = secs.fill;
     rep.seconds.support = secs.support;
-    report_of(&d, cfg, &mut rep);
+    report_of(&d, cfg, &mut rep)?;
     rep.support = support.as_ref().map(|s| crate::report::SupportSummary {
         triangles: s.mesh.triangles.len(),
         volume_mm3: s.mesh.signed_volume(),

@@ -42,6 +42,28 @@ pub fn twice(table: Table, dx: f64) -> Mesh {
     mesh(v, &f)
 }
 
+/// An open cap: a 4 × 4-vertex height field `step` mm apart centred on the z axis, bent
+/// down from `top` as `z = top − (x² + y²) / fall`, 18 triangles facing up.
+pub fn cap_grid(step: f64, top: f64, fall: f64) -> Table {
+    let mut v = Vec::new();
+    for j in 0..4 {
+        for i in 0..4 {
+            let x = (i as f64 - 1.5) * step;
+            let y = (j as f64 - 1.5) * step;
+            v.push(DVec3::new(x, y, top - (x * x + y * y) / fall));
+        }
+    }
+    let mut faces = Vec::new();
+    for j in 0..3 {
+        for i in 0..3 {
+            let a = j * 4 + i;
+            faces.push([a, a + 1, a + 5]);
+            faces.push([a, a + 5, a + 4]);
+        }
+    }
+    (v, faces)
+}
+
 /// The corner tetrahedron: origin and the three unit points of the axes times 10 mm (three
 /// right angles at the origin, one equilateral face).
 pub fn corner_tetrahedron() -> Table {

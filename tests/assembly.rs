@@ -19,6 +19,16 @@ fn s(p: &Path) -> &str {
 }
 
 /// Builds `mesh` with `--module big` into `dir`; returns the LED map's path.
+/// `pcbend light ASSEMBLY geodesic-pulse.lua --preview GIF` (plus `extra`): a GIF is written.
+fn preview(asm: &Path, gif: &Path, frames: &str, size: &str, extra: &[&str]) {
+    let shader = root().join("examples/shaders/geodesic-pulse.lua");
+    let mut args = vec!["light", s(asm), s(&shader), "--preview", s(gif)];
+    args.extend(["--frames", frames, "--size", size]);
+    args.extend(extra);
+    run_ok(&args, "light preview of an assembly");
+    assert!(read(gif).starts_with(b"GIF89a"));
+}
+
 fn build_map(mesh: &Path, dir: &Path, name: &str) -> PathBuf {
     let board = dir.join(format!("{name}.kicad_pcb"));
     run_ok(
@@ -86,26 +96,14 @@ fn four_copies_preview_and_export_4n_leds_in_order() {
     );
 
     // preview and CSV export of the whole: 4 × N rows, copy k = the tile turned k × 90°
-    let gif = dir.join("ico4.gif");
     let csv = dir.join("ico4.csv");
-    let shader = root().join("examples/shaders/geodesic-pulse.lua");
-    run_ok(
-        &[
-            "light",
-            s(&asm),
-            s(&shader),
-            "--preview",
-            s(&gif),
-            "--frames",
-            "3",
-            "--size",
-            "96x96",
-            "--export-csv",
-            s(&csv),
-        ],
-        "light on the assembly",
+    preview(
+        &asm,
+        &dir.join("ico4.gif"),
+        "3",
+        "96x96",
+        &["--export-csv", s(&csv)],
     );
-    assert!(read(&gif).starts_with(b"GIF89a"));
     let text = String::from_utf8(read(&csv)).unwrap();
     let rows: Vec<Vec<&str>> = text
         .lines()
@@ -529,22 +527,6 @@ fn the_paper_torus_from_four_sqtorus_tiles() {
     );
 
     // a preview of the whole torus
-    let gif = dir.join("torus.gif");
-    let shader = root().join("examples/shaders/geodesic-pulse.lua");
-    run_ok(
-        &[
-            "light",
-            s(&asm),
-            s(&shader),
-            "--preview",
-            s(&gif),
-            "--frames",
-            "4",
-            "--size",
-            "160x160",
-        ],
-        "torus preview",
-    );
-    assert!(read(&gif).starts_with(b"GIF89a"));
+    preview(&asm, &dir.join("torus.gif"), "4", "160x160", &[]);
     std::fs::remove_dir_all(&dir).ok();
 }

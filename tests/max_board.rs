@@ -53,7 +53,7 @@ fn drc_clean(board: &Path) {
     );
 }
 
-fn check(mesh: &str, max: (f64, f64), test: &str, drc: bool) {
+fn check(mesh: &str, max: (f64, f64), test: &str) {
     let Some(p) = common::paper_mesh(mesh) else {
         common::skip_no_mesh(test, mesh);
         return;
@@ -112,7 +112,7 @@ fn check(mesh: &str, max: (f64, f64), test: &str, drc: bool) {
             assert_eq!(next_led - pb["first_led"].as_u64().unwrap() as usize, leds);
         }
         total += leds;
-        if kicad && drc {
+        if kicad {
             drc_clean(&file);
         }
     }
@@ -143,33 +143,15 @@ fn check(mesh: &str, max: (f64, f64), test: &str, drc: bool) {
 
 #[test]
 fn dome_fits_150_by_150() {
-    check("dome-081", (150.0, 150.0), "dome_fits_150_by_150", true);
+    check("dome-081", (150.0, 150.0), "dome_fits_150_by_150");
 }
 
-/// Fit and one chain across the 13 patches; DRC below.
+/// Fit and one chain across the 13 patches, and every patch board DRC 0 / 0 as written
+/// (patch 9 once had a gnd stub cut off by the fill's minimum-width opening; see
+/// `OPENING_SAGITTA` in src/fill).
 #[test]
 fn sqtorus_fits_100_by_100() {
-    check(
-        "sqtorus-048",
-        (100.0, 100.0),
-        "sqtorus_fits_100_by_100",
-        false,
-    );
-}
-
-/// Known failure: 12 of the 13 patch boards are DRC 0 / 0, patch 9 has 1 unconnected item —
-/// pcbend's minimum-width opening of its GND pour (which stands back a sagitta further than
-/// KiCad's, src/fill) cuts a neck next to a hinge's gnd stub that KiCad's own refill keeps
-/// (0 / 0 after refilling in KiCad). Run with `cargo test --release -- --ignored`.
-#[test]
-#[ignore = "patch 9 of sqtorus-048 at 100x100: 1 unconnected item from the fill's opening (see doc)"]
-fn sqtorus_patch_boards_are_drc_clean() {
-    check(
-        "sqtorus-048",
-        (100.0, 100.0),
-        "sqtorus_patch_boards_are_drc_clean",
-        true,
-    );
+    check("sqtorus-048", (100.0, 100.0), "sqtorus_fits_100_by_100");
 }
 
 /// A face that fits no board in any rotation is refused with the face and its size, exit 5,

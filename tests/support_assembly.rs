@@ -56,9 +56,9 @@ fn num(s: &Sx, i: usize) -> f64 {
     s.atom(i).parse().unwrap()
 }
 
-/// The pads of footprint `reference` (KiCad page mm) and their largest size.
-fn pads(board: &Sx, reference: &str) -> (Vec<DVec2>, f64) {
-    let fp = (board.items().iter())
+/// The footprint `reference` of a written board.
+fn footprint<'a>(board: &'a Sx, reference: &str) -> &'a Sx {
+    (board.items().iter())
         .find(|c| {
             c.head() == Some("footprint")
                 && c.items().iter().any(|t| {
@@ -67,7 +67,12 @@ fn pads(board: &Sx, reference: &str) -> (Vec<DVec2>, f64) {
                         && t.atom(2) == reference
                 })
         })
-        .unwrap_or_else(|| panic!("no footprint {reference}"));
+        .unwrap_or_else(|| panic!("no footprint {reference}"))
+}
+
+/// The pads of footprint `reference` (KiCad page mm) and their largest size.
+fn pads(board: &Sx, reference: &str) -> (Vec<DVec2>, f64) {
+    let fp = footprint(board, reference);
     let at = fp.child("at").unwrap();
     let (fx, fy) = (num(at, 1), num(at, 2));
     let ang = at
@@ -130,7 +135,7 @@ fn pins_3d(board_sx: &Sx, map: &Value, face: usize) -> (Vec<DVec3>, f64) {
     let (page, pad) = pads(board_sx, "J1");
     let leds = map["leds"].as_array().unwrap();
     let d1 = &leds[0];
-    let (d1_page, _) = pads_origin(board_sx, d1["reference"].as_str().unwrap());
+    let d1_page = origin(board_sx, d1["reference"].as_str().unwrap());
     // an LED footprint's origin is the LED itself: the map's `board`
     let m = v2(&d1["board"]);
     let (x0, y0) = (d1_page.x - m.x, d1_page.y + m.y);
@@ -167,19 +172,10 @@ fn pins_3d(board_sx: &Sx, map: &Value, face: usize) -> (Vec<DVec3>, f64) {
     (pins, pad)
 }
 
-fn pads_origin(board: &Sx, reference: &str) -> (DVec2, ()) {
-    let fp = (board.items().iter())
-        .find(|c| {
-            c.head() == Some("footprint")
-                && c.items().iter().any(|t| {
-                    t.head() == Some("fp_text")
-                        && t.atom(1) == "reference"
-                        && t.atom(2) == reference
-                })
-        })
-        .unwrap();
-    let at = fp.child("at").unwrap();
-    (DVec2::new(num(at, 1), num(at, 2)), ())
+/// Where footprint `reference`'s origin is on the page.
+fn origin(board: &Sx, reference: &str) -> DVec2 {
+    let at = footprint(board, reference).child("at").unwrap();
+    DVec2::new(num(at, 1), num(at, 2))
 }
 
 /// Least distance from every pin's envelope (its pad square, `depth` behind the board's

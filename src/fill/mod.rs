@@ -51,8 +51,11 @@ const COLLINEAR_TOLERANCE_NM: i64 = 2;
 /// Largest inward error of the edge-clearance erosion's arcs (mm).
 const EDGE_JOIN_SAGITTA: f64 = 0.0005;
 
-/// Largest inward error of the `min_thickness` erosion's arcs (mm); see step 3.
-const OPENING_SAGITTA: f64 = 0.0025;
+/// Largest inward error of the `min_thickness` erosion's arcs (mm); see step 3. The opening
+/// erodes this much further than KiCad's, so a neck up to `2 ×` this wider than the minimum,
+/// which KiCad keeps, is cut here: at 2.5 µm such a neck beside a hinge's gnd stub left that
+/// stub unconnected (sqtorus-048 at `--max-board 100x100`, patch 9; still at 1 µm).
+const OPENING_SAGITTA: f64 = 0.0005;
 
 type Ring = Vec<[f64; 2]>;
 type Shapes = Vec<Vec<Ring>>;
@@ -174,7 +177,12 @@ fn fill_zone(z: &Zone, obs: &Obstacles, rules: &DesignRules) -> ZoneFill {
         let step = 2.0 * (1.0 - sag / (half + sag)).acos();
         let eroded =
             cleared.outline(&OutlineStyle::new(-(half + sag)).line_join(LineJoin::Round(step)));
-        eroded.outline(&OutlineStyle::new(half).line_join(LineJoin::Round(step)))
+        // The dilation back rounds its arcs as coarsely as KiCad does (`max_error`): inscribed
+        // chords only ever take copper away, and at an acute tip of a pour the opening's tip
+        // moves by (radius error) / sin(half the tip angle), so fine arcs here left tips up to
+        // 0.05 mm past KiCad's on the example board.
+        let back = 2.0 * (1.0 - rules.max_error.min(half / 2.0) / half).acos();
+        eroded.outline(&OutlineStyle::new(half).line_join(LineJoin::Round(back)))
     } else {
         cleared
     };

@@ -438,6 +438,22 @@ mod tests {
         );
     }
 
+    /// The union of `a` where it is and `b` moved by `at` on `channel` (`a` on channel 0).
+    fn pair(a: &LedMapFile, b: &LedMapFile, at: Rigid, channel: usize) -> Result<Union, String> {
+        union(&[
+            Placed {
+                map: a,
+                at: Rigid::IDENTITY,
+                channel: 0,
+            },
+            Placed {
+                map: b,
+                at,
+                channel,
+            },
+        ])
+    }
+
     #[test]
     fn union_concatenates_transforms_and_joins_seams() {
         // two squares side by side: the second is the first moved 10 mm along x, so they
@@ -447,19 +463,7 @@ mod tests {
             r: DMat3::IDENTITY,
             t: DVec3::new(10.0, 0.0, 0.0),
         };
-        let u = union(&[
-            Placed {
-                map: &a,
-                at: Rigid::IDENTITY,
-                channel: 0,
-            },
-            Placed {
-                map: &a,
-                at: moved,
-                channel: 1,
-            },
-        ])
-        .unwrap();
+        let u = pair(&a, &a, moved, 1).unwrap();
         let m = &u.map;
         assert_eq!(m.leds.len(), 4);
         assert_eq!(
@@ -483,51 +487,15 @@ mod tests {
             r: DMat3::IDENTITY,
             t: DVec3::new(10.0 + 2.0 * SEAM_TOLERANCE_MM, 0.0, 0.0),
         };
-        let u = union(&[
-            Placed {
-                map: &a,
-                at: Rigid::IDENTITY,
-                channel: 0,
-            },
-            Placed {
-                map: &a,
-                at: apart,
-                channel: 0,
-            },
-        ])
-        .unwrap();
+        let u = pair(&a, &a, apart, 0).unwrap();
         assert_eq!(u.map.mesh.vertices.len(), 8);
         // a part without a limit: the assembly has none
         let mut b = square(0.0, 1.0);
         b.limit_a = None;
-        let u = union(&[
-            Placed {
-                map: &a,
-                at: Rigid::IDENTITY,
-                channel: 0,
-            },
-            Placed {
-                map: &b,
-                at: moved,
-                channel: 0,
-            },
-        ])
-        .unwrap();
+        let u = pair(&a, &b, moved, 0).unwrap();
         assert_eq!(u.map.limit_a, None);
         b.color_order = "RGB".into();
-        let e = union(&[
-            Placed {
-                map: &a,
-                at: Rigid::IDENTITY,
-                channel: 0,
-            },
-            Placed {
-                map: &b,
-                at: moved,
-                channel: 0,
-            },
-        ])
-        .unwrap_err();
+        let e = pair(&a, &b, moved, 0).unwrap_err();
         assert!(e.contains("colour order"), "{e}");
     }
 }

@@ -201,22 +201,7 @@ fn shell_errors_name_the_problem() {
 
 /// An open 4x4-vertex height field, `step` mm apart, LEDs up.
 fn grid_dome(step: f64) -> Mesh {
-    let mut v = Vec::new();
-    for j in 0..4 {
-        for i in 0..4 {
-            let x = (i as f64 - 1.5) * step;
-            let y = (j as f64 - 1.5) * step;
-            v.push(DVec3::new(x, y, 80.0 - (x * x + y * y) / (8.0 * step)));
-        }
-    }
-    let mut faces = Vec::new();
-    for j in 0..3 {
-        for i in 0..3 {
-            let a = j * 4 + i;
-            faces.push([a, a + 1, a + 5]);
-            faces.push([a, a + 5, a + 4]);
-        }
-    }
+    let (v, faces) = crate::testmesh::cap_grid(step, 80.0, 8.0 * step);
     make_mesh(v, faces)
 }
 

@@ -336,22 +336,7 @@ fn concave_edge_not_chamfered() {
 
 /// 3×3 grid bent into a dome (normals up, or down when `flip`).
 fn dome_grid(flip: bool) -> Mesh {
-    let mut v = Vec::new();
-    for j in 0..4 {
-        for i in 0..4 {
-            let x = i as f64 * 15.0 - 22.5;
-            let y = j as f64 * 15.0 - 22.5;
-            v.push(DVec3::new(x, y, 40.0 - (x * x + y * y) / 60.0));
-        }
-    }
-    let mut faces = Vec::new();
-    for j in 0..3 {
-        for i in 0..3 {
-            let a = j * 4 + i;
-            faces.push([a, a + 1, a + 5]);
-            faces.push([a, a + 5, a + 4]);
-        }
-    }
+    let (v, mut faces) = crate::testmesh::cap_grid(15.0, 40.0, 60.0);
     if flip {
         for f in &mut faces {
             f.swap(1, 2);

@@ -84,6 +84,9 @@ pub enum UnfoldError {
     BadOption { name: String, value: f64 },
     #[error("--connector-face {face}: the mesh has only {faces} faces (0-based)")]
     NoSuchFace { face: usize, faces: usize },
+    /// A broken invariant of the unfolder (a bug, not the input's fault).
+    #[error("internal error in the unfolder: {0}")]
+    Internal(String),
     #[error(
         "hinge on edge {edge} (vertices {v0}-{v1}) is {length:.2} mm long but bending {angle:.1}° needs {needed:.2} mm; \
          scale the mesh by {scale:.2} (--scale {scale:.2}, or --auto-scale)"
@@ -423,9 +426,8 @@ impl Work<'_> {
     /// count low; the merge pass afterwards re-joins pieces that fit together. Fails when a
     /// single face fits no board.
     fn pick_split(&self, c: &layout::Component) -> Result<usize, UnfoldError> {
-        let max = self.opts.max_board.ok_or(UnfoldError::BadOption {
-            name: "max-board".into(),
-            value: f64::NAN,
+        let max = (self.opts.max_board).ok_or_else(|| {
+            UnfoldError::Internal("a size cut was asked for without --max-board".into())
         })?;
         for f in &c.faces {
             if fit::fit(&f.trimmed, max).is_none() {
@@ -470,9 +472,12 @@ impl Work<'_> {
                 best = Some(key);
             }
         }
-        best.map(|b| b.2).ok_or(UnfoldError::BadOption {
-            name: "max-board".into(),
-            value: max.w.min(max.h),
+        // every face fits (checked above), so a leaf's subtree always fits: a component of
+        // two or more faces always has a cut
+        best.map(|b| b.2).ok_or_else(|| {
+            UnfoldError::Internal(format!(
+                "no fitting subtree in a component of {n} faces for a {max} mm board"
+            ))
         })
     }
 
@@ -790,9 +795,11 @@ fn attempt(
         };
         if let Some(m) = opts.max_board {
             // the search in `resolve` proved a fit exists; turn the patch to it
-            let f = fit::fit(&corners(&patch.faces), m).ok_or(UnfoldError::BadOption {
-                name: "max-board".into(),
-                value: m.w.min(m.h),
+            let f = fit::fit(&corners(&patch.faces), m).ok_or_else(|| {
+                UnfoldError::Internal(format!(
+                    "patch {} lost its fit in a {m} mm board",
+                    patches.len()
+                ))
             })?;
             patch.rotate(f.angle);
         }
