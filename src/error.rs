@@ -19,6 +19,8 @@ pub enum Error {
     Kicad(#[from] CliError),
     #[error(transparent)]
     Circuit(#[from] crate::circuit::solve::SolveError),
+    #[error(transparent)]
+    Panel(#[from] crate::panel::PanelError),
     #[error("the fold-back check failed: {0}")]
     FoldBack(String),
     #[error(
@@ -86,6 +88,7 @@ impl Error {
             }
             Error::Support(_) => exit::INCOMPATIBLE,
             Error::Circuit(_) => exit::INCOMPATIBLE,
+            Error::Panel(_) => exit::INCOMPATIBLE,
             Error::Write(_) => exit::OUTPUT,
             Error::Kicad(_) => exit::KICAD,
             Error::FoldBack(_) => exit::INTERNAL,

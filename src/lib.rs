@@ -37,6 +37,7 @@ pub mod light;
 pub mod mesh;
 pub(crate) mod outline;
 pub mod output;
+pub mod panel;
 pub mod patches;
 pub mod path;
 pub mod pipeline;

@@ -64,6 +64,10 @@ struct BoardArgs {
     /// any rotation, with as few patches as it can; each is also written as NAME-pK.kicad_pcb.
     #[arg(long, value_name = "WxH")]
     max_board: Option<pcbend::unfold::MaxBoard>,
+    /// Also write NAME-panel.kicad_pcb: every patch board in a fab panel (5 mm rails, tabs
+    /// with mouse bites, tooling holes, fiducials), checked by --drc.
+    #[arg(long)]
+    panel: bool,
     /// Fabrication erosion of cut and boundary edges, mm.
     #[arg(long, default_value_t = UnfoldOptions::default().fab_margin, allow_negative_numbers = true)]
     fab_margin: f64,
@@ -155,6 +159,7 @@ fn make_board(cli: BoardArgs) -> i32 {
     cfg.solve.seed = cli.seed;
     cfg.solve.place_only = cli.place_only;
     cfg.outline_only = cli.outline_only;
+    cfg.panel = cli.panel;
     cfg.progress = !cli.quiet && std::io::IsTerminal::is_terminal(&std::io::stderr());
     match run(&cfg) {
         Ok(rep) => {

@@ -38,6 +38,9 @@ pub struct Config {
     pub outline_only: bool,
     /// Show a progress bar on a terminal.
     pub progress: bool,
+    /// Also write the fab panel `NAME-panel.kicad_pcb` (rails, tabs, mouse bites, tooling
+    /// holes, fiducials) holding every patch board.
+    pub panel: bool,
 }
 
 /// The CLI's defaults (its `--help` shows these): no input yet, `board.kicad_pcb`.
@@ -61,6 +64,7 @@ impl Default for Config {
             solve: crate::circuit::solve::SolveOptions::default(),
             outline_only: false,
             progress: false,
+            panel: false,
         }
     }
 }
@@ -91,6 +95,8 @@ pub struct Design {
     pub circuit: Option<Circuit>,
     /// One board per patch when there are several, split from `board` after its fill.
     pub patch_boards: Vec<crate::patches::PatchBoard>,
+    /// The fab panel of the patch boards (with `--panel`).
+    pub panel: Option<crate::panel::Panel>,
 }
 
 /// The circuit stage's result.
@@ -141,6 +147,7 @@ pub fn design(mesh: Mesh, name: &str, cfg: &Config) -> Result<Design, Error> {
         slabs,
         circuit: None,
         patch_boards: Vec::new(),
+        panel: None,
     })
 }
 
@@ -438,6 +445,9 @@ pub fn compute(
     d.board.zone_fills = crate::fill::fill_zones(&d.board, &cfg.unfold.hinge.rules);
     secs.fill = t.elapsed().as_secs_f64();
     d.patch_boards = crate::patches::split(&d.board, &d.sheet);
+    if cfg.panel {
+        d.panel = Some(panel_of(&d, name, cfg)?);
+    }
     if let Some(p) = d.circuit.as_ref().and_then(|c| c.power.as_ref())
         && p.limit_a < p.full_white_a
     {
@@ -467,6 +477,21 @@ pub fn compute(
     };
     secs.support = t.elapsed().as_secs_f64();
     Ok((d, support, secs))
+}
+
+/// The fab panel of a design's patch boards (of its one board when it has one patch).
+fn panel_of(d: &Design, name: &str, cfg: &Config) -> Result<crate::panel::Panel, Error> {
+    let boards: Vec<&Board> = if d.patch_boards.is_empty() {
+        vec![&d.board]
+    } else {
+        d.patch_boards.iter().map(|p| &p.board).collect()
+    };
+    let name = format!("{name}-panel");
+    Ok(crate::panel::build(
+        &boards,
+        &name,
+        &cfg.unfold.hinge.rules,
+    )?)
 }
 
 /// The connector re-root rule: when the connector does not fit on the default connector face
@@ -570,6 +595,17 @@ fn report_of(d: &Design, cfg: &Config, rep: &mut Report) {
             }
         })
         .collect();
+    rep.panel = d.panel.as_ref().map(|p| crate::report::PanelReport {
+        file: crate::panel::board_path(&cfg.output).display().to_string(),
+        width_mm: p.size.x,
+        height_mm: p.size.y,
+        boards: p.boards,
+        tabs: p.tabs,
+        mouse_bites: p.mouse_bites,
+        fiducials: p.fiducials,
+        tooling_holes: p.tooling_holes,
+        drc: None,
+    });
     if let Some(c) = &d.circuit {
         rep.power = c.power.clone();
         rep.leds = Some(c.counts.clone());
@@ -634,6 +670,9 @@ pub fn run(cfg: &Config) -> Result<Report, Error> {
                 pb.patch,
             ))?);
         }
+        if let Some(p) = &mut rep.panel {
+            p.drc = Some(crate::kicad::cli::drc(std::path::Path::new(&p.file))?);
+        }
         rep.seconds.drc = t.elapsed().as_secs_f64();
         rep.drc = Some(s);
     }
@@ -666,6 +705,9 @@ pub fn run(cfg: &Config) -> Result<Report, Error> {
                 .map(|d| (d, std::path::PathBuf::from(&b.file)))
         }),
     );
+    let panel = (rep.panel.iter())
+        .filter_map(|p| p.drc.as_ref().map(|d| (d, std::path::PathBuf::from(&p.file))));
+    let checked = checked.chain(panel);
     for (d, board) in checked {
         if d.violations + d.unconnected > 0 {
             return Err(Error::DrcFailed {
@@ -701,6 +743,10 @@ fn output_files(
     for pb in &d.patch_boards {
         let path = crate::patches::board_path(&cfg.output, pb.patch);
         files.extend(crate::kicad::board_files(&pb.board, &path)?);
+    }
+    if let Some(p) = &d.panel {
+        let path = crate::panel::board_path(&cfg.output);
+        files.extend(crate::kicad::board_files(&p.board, &path)?);
     }
     if let (Some(path), Some(m)) = (&cfg.support, support) {
         let data = crate::support::stl_bytes(m, name).map_err(Error::Internal)?;

@@ -96,6 +96,8 @@ pub struct Report {
     pub wiring: Vec<String>,
     /// The support STL: size and what was built into it (with --support).
     pub support: Option<SupportSummary>,
+    /// The fab panel (with --panel).
+    pub panel: Option<PanelReport>,
     pub leds: Option<Leds>,
     pub failures: Option<Failures>,
     pub warnings: Vec<String>,
@@ -116,6 +118,21 @@ pub struct PatchBoardReport {
     pub first_led: Option<usize>,
     pub last_led: Option<usize>,
     pub leds: usize,
+    pub drc: Option<DrcSummary>,
+}
+
+/// The fab panel `NAME-panel.kicad_pcb`: its size and what it holds.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct PanelReport {
+    pub file: String,
+    /// Outer frame, mm.
+    pub width_mm: f64,
+    pub height_mm: f64,
+    pub boards: usize,
+    pub tabs: usize,
+    pub mouse_bites: usize,
+    pub fiducials: usize,
+    pub tooling_holes: usize,
     pub drc: Option<DrcSummary>,
 }
 
@@ -201,6 +218,15 @@ impl Report {
         }
         if !self.wiring.is_empty() {
             s += &format!("\n  wiring: {}", self.wiring.join(", "));
+        }
+        if let Some(p) = &self.panel {
+            s += &format!(
+                "\n  panel ({}): {:.1} x {:.1} mm, {} boards, {} tabs, {} mouse bites, {} fiducials, {} tooling holes",
+                p.file, p.width_mm, p.height_mm, p.boards, p.tabs, p.mouse_bites, p.fiducials, p.tooling_holes
+            );
+            if let Some(d) = &p.drc {
+                s += &format!(", DRC {} / {}", d.violations, d.unconnected);
+            }
         }
         for w in &self.warnings {
             s += &format!("\n  warning: {w}");

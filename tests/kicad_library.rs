@@ -9,7 +9,7 @@ mod common;
 use pcbend::kicad::footprint::{self, Footprint};
 
 /// Ours → KiCad 9's library footprint (`LIBRARY.pretty/NAME`).
-const COUNTERPARTS: [(&str, &str); 4] = [
+const COUNTERPARTS: [(&str, &str); 5] = [
     (
         "LED_SK6805-EC15_1.5x1.5mm",
         "LED_SMD.pretty/LED_SK6812_EC15_1.5x1.5mm",
@@ -26,7 +26,28 @@ const COUNTERPARTS: [(&str, &str); 4] = [
         "PinHeader_1x04_P2.54mm_Vertical",
         "Connector_PinHeader_2.54mm.pretty/PinHeader_1x04_P2.54mm_Vertical",
     ),
+    ("Fiducial_1mm_Mask2mm", "Fiducial.pretty/Fiducial_1mm_Mask2mm"),
 ];
+
+/// The fab panel's bare holes, which KiCad's library has no footprint for: one unnumbered
+/// non-plated pad each, as large as its drill (no copper), with the drill in the name.
+const OWN_HOLES: [(&str, f64); 2] = [
+    ("MouseBite_NPTH_0.5mm", 0.5),
+    ("ToolingHole_NPTH_1.152mm", 1.152),
+];
+
+#[test]
+fn panel_holes_are_bare_npth_drills() {
+    for (name, drill) in OWN_HOLES {
+        let f = footprint::get(name).unwrap_or_else(|| panic!("{name} not shipped"));
+        assert_eq!(f.pads.len(), 1, "{name}");
+        let p = &f.pads[0];
+        assert_eq!(p.kind, footprint::PadKind::NpThruHole, "{name}");
+        assert_eq!(p.number, "", "{name}: no net can reach it");
+        assert_eq!(p.drill, Some(drill), "{name}");
+        assert_eq!(p.size, glam::DVec2::splat(drill), "{name}: no copper ring");
+    }
+}
 
 fn kicad(dir: &std::path::Path, rel: &str) -> Footprint {
     let p = dir.join(format!("{rel}.kicad_mod"));
@@ -43,7 +64,7 @@ fn every_shipped_footprint_matches_kicad_9s_library() {
     let ours = footprint::library();
     assert_eq!(
         ours.len(),
-        COUNTERPARTS.len(),
+        COUNTERPARTS.len() + OWN_HOLES.len(),
         "a shipped footprint has no counterpart"
     );
     for (name, rel) in COUNTERPARTS {
@@ -78,6 +99,12 @@ fn every_shipped_footprint_matches_kicad_9s_library() {
             );
             assert_eq!(pa.kind, pk.kind, "{name} pad {}: kind", pa.number);
             assert_eq!(pa.drill, pk.drill, "{name} pad {}: drill", pa.number);
+            assert_eq!(
+                (pa.solder_mask_margin, pa.clearance),
+                (pk.solder_mask_margin, pk.clearance),
+                "{name} pad {}: local mask margin and clearance",
+                pa.number
+            );
         }
         let model = |f: &Footprint| f.model.as_ref().map(|m| (m.path.clone(), m.rotate));
         assert_eq!(model(a), model(&k), "{name}: 3D model and its rotation");

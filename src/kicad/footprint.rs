@@ -24,8 +24,11 @@ use super::sexpr::{num, string, uuid};
 /// Library nickname used in the `fp-lib-table` and in every board footprint's `LIB:NAME` link.
 pub const LIB_NAME: &str = "pcbend";
 
-/// `(file stem, file text)` of every embedded footprint.
-pub const FILES: [(&str, &str); 4] = [
+/// `(file stem, file text)` of every embedded footprint. The last three are the fab panel's
+/// ([`crate::panel`]): KiCad 9's `Fiducial.pretty/Fiducial_1mm_Mask2mm` in this library's
+/// KiCad 6 syntax (same pad), and two bare NPTH holes (mouse bites, tooling holes) that have
+/// no counterpart in KiCad's library.
+pub const FILES: [(&str, &str); 7] = [
     (
         "C_0603_1608Metric",
         include_str!("../../footprints/pcbend.pretty/C_0603_1608Metric.kicad_mod"),
@@ -41,6 +44,18 @@ pub const FILES: [(&str, &str); 4] = [
     (
         "PinHeader_1x04_P2.54mm_Vertical",
         include_str!("../../footprints/pcbend.pretty/PinHeader_1x04_P2.54mm_Vertical.kicad_mod"),
+    ),
+    (
+        "Fiducial_1mm_Mask2mm",
+        include_str!("../../footprints/pcbend.pretty/Fiducial_1mm_Mask2mm.kicad_mod"),
+    ),
+    (
+        "MouseBite_NPTH_0.5mm",
+        include_str!("../../footprints/pcbend.pretty/MouseBite_NPTH_0.5mm.kicad_mod"),
+    ),
+    (
+        "ToolingHole_NPTH_1.152mm",
+        include_str!("../../footprints/pcbend.pretty/ToolingHole_NPTH_1.152mm.kicad_mod"),
     ),
 ];
 
@@ -87,6 +102,10 @@ pub struct Pad {
     pub drill: Option<f64>,
     pub layers: Vec<String>,
     pub roundrect_rratio: Option<f64>,
+    /// Pad-local solder-mask expansion (mm), e.g. a fiducial's bare ring around its copper.
+    pub solder_mask_margin: Option<f64>,
+    /// Pad-local copper clearance (mm), e.g. a fiducial's keep-away from other copper.
+    pub clearance: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -428,7 +447,10 @@ fn parse_pad(it: &Value, args: &[&Value], number: String) -> Result<Pad, ParseEr
         })
         .unwrap_or_default();
     let roundrect_rratio = child(it, "roundrect_rratio").and_then(|r| nums(r).first().copied());
+    let local = |k: &str| child(it, k).and_then(|r| nums(r).first().copied());
     Ok(Pad {
+        solder_mask_margin: local("solder_mask_margin"),
+        clearance: local("clearance"),
         number,
         kind,
         shape,
@@ -622,6 +644,12 @@ pub fn emit(
         if let Some(r) = p.roundrect_rratio {
             let _ = write!(line, " (roundrect_rratio {})", num(r));
         }
+        if let Some(m) = p.solder_mask_margin {
+            let _ = write!(line, " (solder_mask_margin {})", num(m));
+        }
+        if let Some(c) = p.clearance {
+            let _ = write!(line, " (clearance {})", num(c));
+        }
         if let Some(net) = inst.pad_nets.get(&p.number)
             && let Some(n) = net_ids.get(net)
         {
@@ -730,7 +758,7 @@ mod tests {
     #[test]
     fn library_parses() {
         let lib = library();
-        assert_eq!(lib.len(), 4);
+        assert_eq!(lib.len(), FILES.len());
         let c = get("C_0603_1608Metric").unwrap();
         assert_eq!(c.pads.len(), 2);
         assert_eq!(c.pads[0].roundrect_rratio, Some(0.25));
@@ -745,14 +773,18 @@ mod tests {
         assert_eq!(w.pad("1").unwrap().at, DVec2::new(-2.45, -1.65));
         assert_eq!(w.pad("1").unwrap().size, DVec2::new(1.5, 0.9));
         for f in lib {
-            assert!(
-                f.model
-                    .as_ref()
-                    .unwrap()
-                    .path
-                    .starts_with("${KICAD9_3DMODEL_DIR}/")
-            );
-            assert!(f.courtyard().is_some(), "{} has a courtyard", f.name);
+            // parts have a model and a courtyard; the panel's marks and holes (no numbered
+            // pad) have neither, as in KiCad's own fiducials
+            if f.pads.iter().any(|p| !p.number.is_empty()) {
+                assert!(
+                    f.model
+                        .as_ref()
+                        .unwrap()
+                        .path
+                        .starts_with("${KICAD9_3DMODEL_DIR}/")
+                );
+                assert!(f.courtyard().is_some(), "{} has a courtyard", f.name);
+            }
             for t in &f.texts {
                 assert!(t.size.y >= 0.3 && t.thickness >= 0.075);
                 assert_ne!(t.layer, "F.SilkS");
@@ -869,7 +901,7 @@ mod tests {
     fn library_written_byte_identical() {
         let dir = std::env::temp_dir().join(format!("pcbend-fplib-{}", std::process::id()));
         let files = write_library(&dir).unwrap();
-        assert_eq!(files.len(), 5);
+        assert_eq!(files.len(), FILES.len() + 1);
         for (stem, text) in FILES {
             let p = dir.join(format!("footprints/pcbend.pretty/{stem}.kicad_mod"));
             assert_eq!(std::fs::read_to_string(p).unwrap(), text);

@@ -1,0 +1,284 @@
+//! A fab panel (`NAME-panel.kicad_pcb`, `--panel`): every patch board of a design in one
+//! frame that a fab can route, drill and assemble as one piece, then break apart.
+//!
+//! KiKit's conventions are the anchor (its `frame` framing, `spacing` tabs and `mousebites`
+//! cuts, `3hole` tooling and `3fid` fiducials; the numbers in [`PanelSpec::KIKIT`] name their
+//! source). The boards are unfolded, non-convex polygons with hinge slots, so the tabs are
+//! found on the geometry ([`tabs`]): each lands on a straight piece of a board's outer edge
+//! that faces a rail or a neighbour, with nothing of any board in its way, and its mouse
+//! bites lie outside the board, so no copper rule of the board changes.
+//!
+//! Stages, one file each: [`layout`] places the boards in a grid inside the frame; [`tabs`]
+//! finds the tabs and their mouse bites; [`frame`] draws the rails (with tooling holes and
+//! fiducials) and cuts every outline where a tab joins it. Every board item (copper, zones
+//! with their fills, footprints, silk, slots) is moved unchanged: the fills stay valid
+//! because nothing new comes near the copper (tabs and holes lie outside the outlines).
+
+pub mod frame;
+pub mod layout;
+pub mod tabs;
+
+use glam::DVec2;
+
+use crate::board::{Board, Note, PlacedFootprint};
+use crate::path::Path;
+use crate::rules::DesignRules;
+
+/// The panel's dimensions (mm), each from KiKit (`kikit/resources/panelizePresets/`
+/// `default.json`, the defaults every `kikit panelize` option starts from, and the
+/// `jlcTooling.json` preset) unless it says otherwise.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PanelSpec {
+    /// Rail (frame) width: KiKit `framing.width` 5 mm.
+    pub rail: f64,
+    /// Gap between boards and between a board and the frame: KiKit `framing.hspace` /
+    /// `vspace` 2 mm (at least the mill, so the router passes).
+    pub space: f64,
+    /// Tab width: KiKit `tabs.hwidth` / `vwidth` 3 mm.
+    pub tab_width: f64,
+    /// Mouse-bite drill and pitch: KiKit `cuts.drill` 0.5 mm, `cuts.spacing` 0.8 mm (the
+    /// holes keep 0.3 mm of material between them, above the rules' 0.25 mm hole-to-hole).
+    pub bite_drill: f64,
+    pub bite_spacing: f64,
+    /// Tooling holes: KiKit `jlcTooling.json` `tooling.size` 1.152 mm (JLCPCB's tooling
+    /// hole) with `soldermaskmargin` 1.3 mm (in the footprint), on the rail's centre line
+    /// 2.5 mm in from each of three corners (KiKit `3hole` as in its documentation's
+    /// examples, `hoffset`/`voffset` 2.5 mm).
+    pub tooling_diameter: f64,
+    pub tooling_offset: f64,
+    /// Fiducials near three corners like the tooling holes (KiKit `3fid`), on the rail's
+    /// centre line (KiKit's documentation examples: `voffset` 2.5 mm) and 7.5 mm along it
+    /// from the corner — the examples' 5 mm would put the fiducial's 2 mm mask opening
+    /// into the tooling hole's 1.3 mm mask margin. The copper and mask are KiCad 9's
+    /// `Fiducial_1mm_Mask2mm` (KiKit `fiducials.coppersize` 1 mm; the 2 mm opening is
+    /// KiCad's Level A fiducial); its 2.5 mm courtyard stays on the 5 mm rail.
+    pub fiducial_offset: DVec2,
+    /// Longest tab pcbend uses (its own choice, not KiKit's: KiKit's tabs reach the next
+    /// board or the frame whatever it takes): a thin tab much longer than the gap bends
+    /// under the pick-and-place.
+    pub max_tab_length: f64,
+    /// Tabs per side of a board, at most, and the least distance between two on one side
+    /// as a share of the side's length (KiKit `tabs.spacing` puts one every 10 mm; pcbend
+    /// keeps two well apart so a board cannot pivot).
+    pub tabs_per_side: usize,
+    pub tab_spread: f64,
+}
+
+impl PanelSpec {
+    pub const KIKIT: PanelSpec = PanelSpec {
+        rail: 5.0,
+        space: 2.0,
+        tab_width: 3.0,
+        bite_drill: 0.5,
+        bite_spacing: 0.8,
+        tooling_diameter: 1.152,
+        tooling_offset: 2.5,
+        fiducial_offset: DVec2::new(7.5, 2.5),
+        max_tab_length: 15.0,
+        tabs_per_side: 2,
+        tab_spread: 0.4,
+    };
+}
+
+impl Default for PanelSpec {
+    fn default() -> Self {
+        Self::KIKIT
+    }
+}
+
+/// Footprints of the panel's marks and holes in the embedded library.
+pub const FIDUCIAL: &str = "Fiducial_1mm_Mask2mm";
+pub const MOUSE_BITE: &str = "MouseBite_NPTH_0.5mm";
+pub const TOOLING_HOLE: &str = "ToolingHole_NPTH_1.152mm";
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum PanelError {
+    #[error(
+        "--panel: board {board} has {found} place(s) for a tab (a straight edge of at least {need:.1} mm facing a rail or a neighbour, clear of every other outline), it needs 2"
+    )]
+    TooFewTabs {
+        board: usize,
+        found: usize,
+        need: f64,
+    },
+    #[error("--panel: board {board} is not held by the frame (its tabs only reach boards that are not)")]
+    Loose { board: usize },
+    #[error("--panel: nothing to panelise")]
+    Empty,
+}
+
+/// The panel and what the report says of it.
+#[derive(Clone, Debug)]
+pub struct Panel {
+    pub board: Board,
+    pub size: DVec2,
+    pub boards: usize,
+    pub tabs: usize,
+    pub mouse_bites: usize,
+    pub fiducials: usize,
+    pub tooling_holes: usize,
+}
+
+/// One board of the panel: its items moved into place, its outer contour (as a path and
+/// as segments) and its box.
+#[derive(Clone, Debug)]
+pub struct Placed {
+    pub board: Board,
+    /// Index of the outer contour in `board.edge_cuts`.
+    pub outer: usize,
+}
+
+impl Placed {
+    pub fn outer_path(&self) -> &Path {
+        &self.board.edge_cuts[self.outer]
+    }
+}
+
+/// Moves every item of a board by `off`.
+pub fn translate(b: &Board, off: DVec2) -> Board {
+    let mv = |p: &Path| p.map(|q| q + off);
+    let note = |n: &Note| Note {
+        at: n.at + off,
+        ..n.clone()
+    };
+    let mut out = b.clone();
+    out.edge_cuts = b.edge_cuts.iter().map(mv).collect();
+    out.notes = b.notes.iter().map(note).collect();
+    out.silk_bottom = b.silk_bottom.iter().map(note).collect();
+    for f in &mut out.footprints {
+        f.at += off;
+    }
+    for t in &mut out.tracks {
+        t.path = mv(&t.path);
+    }
+    for v in &mut out.vias {
+        v.at += off;
+    }
+    for z in &mut out.zones {
+        for q in &mut z.outline {
+            *q += off;
+        }
+    }
+    for f in &mut out.zone_fills {
+        for poly in &mut f.polygons {
+            for q in poly {
+                *q += off;
+            }
+        }
+    }
+    out
+}
+
+/// The contour of a board with the largest area: its outline (the rest are slots).
+pub fn outer_contour(b: &Board) -> Option<usize> {
+    (0..b.edge_cuts.len()).max_by(|&i, &j| {
+        let a = |k: usize| crate::geom::signed_area(&b.edge_cuts[k].polyline(0.2)).abs();
+        a(i).total_cmp(&a(j))
+    })
+}
+
+/// A footprint of the panel (no nets, nothing to buy).
+fn mark(footprint: &str, reference: String, at: DVec2) -> PlacedFootprint {
+    PlacedFootprint {
+        footprint: footprint.into(),
+        reference,
+        value: footprint.into(),
+        at,
+        angle: 0.0,
+        pad_nets: Default::default(),
+        properties: Default::default(),
+        bom: Default::default(),
+    }
+}
+
+/// Builds the panel of `boards` (each a board of its own, e.g. the patch boards), named
+/// `name`: grid layout, tabs with mouse bites, frame with tooling holes and fiducials, every
+/// outline cut where a tab joins it.
+pub fn build(boards: &[&Board], name: &str, rules: &DesignRules) -> Result<Panel, PanelError> {
+    let spec = PanelSpec::KIKIT;
+    if boards.is_empty() {
+        return Err(PanelError::Empty);
+    }
+    let lay = layout::grid(boards, &spec);
+    let placed: Vec<Placed> = (boards.iter().zip(&lay.offsets))
+        .map(|(b, &off)| {
+            let board = translate(b, off);
+            let outer = outer_contour(&board).unwrap_or(0);
+            Placed { board, outer }
+        })
+        .collect();
+    let found = tabs::find(&placed, &lay, &spec, rules)?;
+    let mut out = Board {
+        name: name.to_string(),
+        ..Board::default()
+    };
+    // the boards' outlines, cut where tabs join them; everything else as it was
+    for (k, p) in placed.iter().enumerate() {
+        for (i, c) in p.board.edge_cuts.iter().enumerate() {
+            if i == p.outer {
+                out.edge_cuts
+                    .extend(frame::cut_contour(c, &found.cuts_on_board(k)));
+            } else {
+                out.edge_cuts.push(c.clone());
+            }
+        }
+        out.notes.extend(p.board.notes.iter().cloned());
+        out.silk_bottom.extend(p.board.silk_bottom.iter().cloned());
+        out.footprints.extend(p.board.footprints.iter().cloned());
+        out.tracks.extend(p.board.tracks.iter().cloned());
+        out.vias.extend(p.board.vias.iter().cloned());
+        out.zones.extend(p.board.zones.iter().cloned());
+        out.zone_fills.extend(p.board.zone_fills.iter().cloned());
+        out.wiring.extend(p.board.wiring.iter().cloned());
+    }
+    for t in &found.tabs {
+        out.edge_cuts.extend(t.sides.iter().cloned());
+    }
+    let fr = frame::frame(&lay, &spec, rules, &found.rail_cuts());
+    out.edge_cuts.extend(fr.edge_cuts);
+    let bites: Vec<DVec2> = found.tabs.iter().flat_map(|t| t.bites.clone()).collect();
+    for (i, &at) in bites.iter().enumerate() {
+        out.footprints
+            .push(mark(MOUSE_BITE, format!("MB{}", i + 1), at));
+    }
+    for (i, &at) in fr.tooling.iter().enumerate() {
+        out.footprints
+            .push(mark(TOOLING_HOLE, format!("TH{}", i + 1), at));
+    }
+    for (i, &at) in fr.fiducials.iter().enumerate() {
+        out.footprints.push(mark(FIDUCIAL, format!("FID{}", i + 1), at));
+    }
+    let size = lay.outer.max - lay.outer.min;
+    out.notes.push(Note {
+        text: format!(
+            "{name}: fab panel of {} boards, {:.1} x {:.1} mm, {} tabs, {} mouse bites (pcbend {})",
+            boards.len(),
+            size.x,
+            size.y,
+            found.tabs.len(),
+            bites.len(),
+            env!("CARGO_PKG_VERSION")
+        ),
+        at: DVec2::new(lay.outer.min.x, lay.outer.min.y - 4.0),
+        size: 1.5,
+        angle: 0.0,
+    });
+    Ok(Panel {
+        board: out,
+        size,
+        boards: boards.len(),
+        tabs: found.tabs.len(),
+        mouse_bites: bites.len(),
+        fiducials: fr.fiducials.len(),
+        tooling_holes: fr.tooling.len(),
+    })
+}
+
+/// The panel's file beside the combined board: `NAME-panel.kicad_pcb`.
+pub fn board_path(combined: &std::path::Path) -> std::path::PathBuf {
+    let stem = combined
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "board".into());
+    combined.with_file_name(format!("{stem}-panel.kicad_pcb"))
+}
