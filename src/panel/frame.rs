@@ -60,12 +60,11 @@ pub fn cut_contour(c: &Path, cuts: &[Cut]) -> Vec<Path> {
     out
 }
 
-/// The frame of a layout: outer rectangle, inner rectangle with rounded corners and the
-/// tabs' cuts (`rail_cuts`, `step` = the side's index in [`super::tabs::DIRS`]), tooling
-/// holes and fiducials.
+/// The frame of a layout: outer rectangle, each row's opening with rounded corners and the
+/// tabs' cuts (`rail_cuts`, `step` = 4 × opening + the side's index in
+/// [`super::tabs::DIRS`]), tooling holes and fiducials.
 pub fn frame(lay: &Layout, spec: &PanelSpec, rules: &DesignRules, rail_cuts: &[Cut]) -> FrameParts {
     let r = rules.mill / 2.0;
-    let (lo, hi) = (lay.inner.min, lay.inner.max);
     let mut parts = FrameParts::default();
     let (olo, ohi) = (lay.outer.min, lay.outer.max);
     let mut outer = Path::new(olo);
@@ -78,36 +77,12 @@ pub fn frame(lay: &Layout, spec: &PanelSpec, rules: &DesignRules, rail_cuts: &[C
         outer.line(q);
     }
     parts.edge_cuts.push(outer);
-    // inner sides in DIRS order: top, bottom, right, left
-    let sides = [
-        (DVec2::new(lo.x + r, hi.y), DVec2::new(hi.x - r, hi.y)),
-        (DVec2::new(lo.x + r, lo.y), DVec2::new(hi.x - r, lo.y)),
-        (DVec2::new(hi.x, lo.y + r), DVec2::new(hi.x, hi.y - r)),
-        (DVec2::new(lo.x, lo.y + r), DVec2::new(lo.x, hi.y - r)),
-    ];
-    for (i, (a, b)) in sides.into_iter().enumerate() {
-        let mut p = Path::new(a);
-        p.line(b);
+    for (n, o) in lay.openings.iter().enumerate() {
         let mine: Vec<Cut> = (rail_cuts.iter())
-            .filter(|c| c.step == i)
-            .map(|c| Cut { step: 0, ..*c })
+            .filter(|c| c.step / 4 == n)
+            .copied()
             .collect();
-        parts.edge_cuts.extend(cut_contour(&p, &mine));
-    }
-    // rounded inner corners: (corner, direction into the opening)
-    for (c, inward) in [
-        (DVec2::new(lo.x, hi.y), DVec2::new(1.0, -1.0)),
-        (hi, DVec2::new(-1.0, -1.0)),
-        (lo, DVec2::new(1.0, 1.0)),
-        (DVec2::new(hi.x, lo.y), DVec2::new(-1.0, 1.0)),
-    ] {
-        let centre = c + inward * r;
-        let mut p = Path::new(DVec2::new(c.x + inward.x * r, c.y));
-        p.arc(
-            centre - inward.normalize() * r,
-            DVec2::new(c.x, c.y + inward.y * r),
-        );
-        parts.edge_cuts.push(p);
+        parts.edge_cuts.extend(opening(o.min, o.max, r, &mine));
     }
     // three corners: top left, top right, bottom left
     let (h, v) = (spec.fiducial_offset.x, spec.fiducial_offset.y);
@@ -123,6 +98,44 @@ pub fn frame(lay: &Layout, spec: &PanelSpec, rules: &DesignRules, rail_cuts: &[C
         DVec2::new(olo.x + h, olo.y + v),
     ];
     parts
+}
+
+/// One opening of the frame: its sides in [`super::tabs::DIRS`] order (top, bottom, right,
+/// left), cut where tabs join them (`cuts`, `step % 4` = the side), and its corners rounded
+/// with the mill's radius `r`.
+fn opening(lo: DVec2, hi: DVec2, r: f64, cuts: &[Cut]) -> Vec<Path> {
+    let mut out = Vec::new();
+    let sides = [
+        (DVec2::new(lo.x + r, hi.y), DVec2::new(hi.x - r, hi.y)),
+        (DVec2::new(lo.x + r, lo.y), DVec2::new(hi.x - r, lo.y)),
+        (DVec2::new(hi.x, lo.y + r), DVec2::new(hi.x, hi.y - r)),
+        (DVec2::new(lo.x, lo.y + r), DVec2::new(lo.x, hi.y - r)),
+    ];
+    for (i, (a, b)) in sides.into_iter().enumerate() {
+        let mut p = Path::new(a);
+        p.line(b);
+        let mine: Vec<Cut> = (cuts.iter())
+            .filter(|c| c.step % 4 == i)
+            .map(|c| Cut { step: 0, ..*c })
+            .collect();
+        out.extend(cut_contour(&p, &mine));
+    }
+    // rounded corners: (corner, direction into the opening)
+    for (c, inward) in [
+        (DVec2::new(lo.x, hi.y), DVec2::new(1.0, -1.0)),
+        (hi, DVec2::new(-1.0, -1.0)),
+        (lo, DVec2::new(1.0, 1.0)),
+        (DVec2::new(hi.x, lo.y), DVec2::new(-1.0, 1.0)),
+    ] {
+        let centre = c + inward * r;
+        let mut p = Path::new(DVec2::new(c.x + inward.x * r, c.y));
+        p.arc(
+            centre - inward.normalize() * r,
+            DVec2::new(c.x, c.y + inward.y * r),
+        );
+        out.push(p);
+    }
+    out
 }
 
 #[cfg(test)]

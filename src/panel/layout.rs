@@ -1,6 +1,8 @@
 //! Where each board goes: a grid of ⌈√n⌉ columns (KiKit's `grid` layout), each cell as wide
 //! as its column's widest board and as tall as its row's tallest, boards centred in their
-//! cells, `space` between cells and between the cells and the frame's inner edge.
+//! cells, `space` between cells and between the cells and the frame. Each row has an
+//! opening of its own, with a backbone (KiKit's `hbackbone`) between rows: so every board
+//! has a rail right above and below it to hang from, whatever its neighbours' shapes.
 
 use glam::DVec2;
 
@@ -8,14 +10,21 @@ use super::PanelSpec;
 use crate::board::Board;
 use crate::geom::Aabb;
 
-/// The grid: each board's offset (added to its coordinates), the frame's inner and outer
-/// boxes, and each board's cell (row, column); row 0 is the top one.
+/// The grid: each board's offset (added to its coordinates), each row's opening in the
+/// frame, the frame's outer box, and each board's cell (row, column); row 0 is the top one.
 #[derive(Clone, Debug)]
 pub struct Layout {
     pub offsets: Vec<DVec2>,
     pub cells: Vec<(usize, usize)>,
-    pub inner: Aabb,
+    pub openings: Vec<Aabb>,
     pub outer: Aabb,
+}
+
+impl Layout {
+    /// The opening board `k` sits in.
+    pub fn opening_of(&self, k: usize) -> &Aabb {
+        &self.openings[self.cells[k].0]
+    }
 }
 
 /// Rounded to 1 µm, so moved coordinates stay on the writer's nanometre grid.
@@ -37,14 +46,20 @@ pub fn grid(boards: &[&Board], spec: &PanelSpec) -> Layout {
         row_h[r] = row_h[r].max(size(k).y);
     }
     let width = col_w.iter().sum::<f64>() + spec.space * (cols + 1) as f64;
-    let height = row_h.iter().sum::<f64>() + spec.space * (rows + 1) as f64;
+    let height = row_h.iter().sum::<f64>()
+        + 2.0 * spec.space * rows as f64
+        + spec.backbone * (rows - 1) as f64;
+    // top of row r's opening
+    let top = |r: usize| {
+        height - row_h[..r].iter().sum::<f64>() - (2.0 * spec.space + spec.backbone) * r as f64
+    };
     let mut offsets = Vec::with_capacity(n);
     let mut cells = Vec::with_capacity(n);
     for k in 0..n {
         let (r, c) = (k / cols, k % cols);
         let x0 = spec.space * (c + 1) as f64 + col_w[..c].iter().sum::<f64>();
         // row 0 at the top: y grows upwards on the sheet
-        let y1 = height - spec.space * (r + 1) as f64 - row_h[..r].iter().sum::<f64>();
+        let y1 = top(r) - spec.space;
         let cell_min = DVec2::new(x0, y1 - row_h[r]);
         let cell = DVec2::new(col_w[c], row_h[r]);
         let want = cell_min + (cell - size(k)) / 2.0;
@@ -52,18 +67,20 @@ pub fn grid(boards: &[&Board], spec: &PanelSpec) -> Layout {
         offsets.push(DVec2::new(um(off.x), um(off.y)));
         cells.push((r, c));
     }
-    let inner = Aabb {
-        min: DVec2::ZERO,
-        max: DVec2::new(width, height),
-    };
+    let openings = (0..rows)
+        .map(|r| Aabb {
+            min: DVec2::new(0.0, top(r) - row_h[r] - 2.0 * spec.space),
+            max: DVec2::new(width, top(r)),
+        })
+        .collect();
     let outer = Aabb {
-        min: inner.min - DVec2::splat(spec.rail),
-        max: inner.max + DVec2::splat(spec.rail),
+        min: DVec2::splat(-spec.rail),
+        max: DVec2::new(width, height) + DVec2::splat(spec.rail),
     };
     Layout {
         offsets,
         cells,
-        inner,
+        openings,
         outer,
     }
 }
@@ -97,6 +114,9 @@ mod tests {
         let s = PanelSpec::KIKIT;
         let l = grid(&refs, &s);
         assert_eq!(l.cells, vec![(0, 0), (0, 1), (1, 0)]);
+        assert_eq!(l.openings.len(), 2);
+        // the backbone between the rows' openings
+        assert!((l.openings[0].min.y - l.openings[1].max.y - s.backbone).abs() < 1e-9);
         let placed: Vec<Aabb> = (0..3)
             .map(|k| {
                 let b = bs[k].bbox();
@@ -106,17 +126,19 @@ mod tests {
                 }
             })
             .collect();
-        for b in &placed {
-            assert!(b.min.x >= l.inner.min.x + s.space - 1e-3);
-            assert!(b.min.y >= l.inner.min.y + s.space - 1e-3);
-            assert!(b.max.x <= l.inner.max.x - s.space + 1e-3);
-            assert!(b.max.y <= l.inner.max.y - s.space + 1e-3);
+        for (k, b) in placed.iter().enumerate() {
+            let o = l.opening_of(k);
+            assert!(b.min.x >= o.min.x + s.space - 1e-3);
+            assert!(b.min.y >= o.min.y + s.space - 1e-3);
+            assert!(b.max.x <= o.max.x - s.space + 1e-3);
+            assert!(b.max.y <= o.max.y - s.space + 1e-3);
         }
         assert!(placed[0].max.x + s.space <= placed[1].min.x + 1e-3);
         assert!(placed[2].max.y + s.space <= placed[0].min.y + 1e-3);
-        assert_eq!(l.outer.max - l.inner.max, DVec2::splat(s.rail));
+        assert_eq!(l.outer.max - l.openings[0].max, DVec2::splat(s.rail));
+        assert_eq!(l.openings[1].min - l.outer.min, DVec2::splat(s.rail));
         // the first row is as tall as its tallest board (40) and the second as its (25)
-        let h = l.inner.max.y - l.inner.min.y;
-        assert!((h - (40.0 + 25.0 + 3.0 * s.space)).abs() < 1e-9);
+        let h = l.openings[0].max.y - l.openings[1].min.y;
+        assert!((h - (40.0 + 25.0 + 4.0 * s.space + s.backbone)).abs() < 1e-9);
     }
 }

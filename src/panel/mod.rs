@@ -31,6 +31,10 @@ use crate::rules::DesignRules;
 pub struct PanelSpec {
     /// Rail (frame) width: KiKit `framing.width` 5 mm.
     pub rail: f64,
+    /// Backbone between two rows of boards: KiKit's `layout.hbackbone` (0 there, i.e. none,
+    /// by default); pcbend uses one as wide as the rails, so every board has a rail right
+    /// above and below it.
+    pub backbone: f64,
     /// Gap between boards and between a board and the frame: KiKit `framing.hspace` /
     /// `vspace` 2 mm (at least the mill, so the router passes).
     pub space: f64,
@@ -67,6 +71,7 @@ pub struct PanelSpec {
 impl PanelSpec {
     pub const KIKIT: PanelSpec = PanelSpec {
         rail: 5.0,
+        backbone: 5.0,
         space: 2.0,
         tab_width: 3.0,
         bite_drill: 0.5,

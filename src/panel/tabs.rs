@@ -57,8 +57,8 @@ struct Seg {
 /// Where a tab ends.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Target {
-    /// The frame side in `DIRS[d]`.
-    Rail(usize),
+    /// The side in `DIRS[side]` of the frame's opening `opening`.
+    Rail { opening: usize, side: usize },
     Board(usize),
 }
 
@@ -108,10 +108,10 @@ impl Found {
         }
         out
     }
-    /// The cuts on the frame's inner sides, `step` = the side's index in [`DIRS`].
+    /// The cuts on the frame's openings, `step` = 4 × opening + the side's index in [`DIRS`].
     pub fn rail_cuts(&self) -> Vec<Cut> {
         (self.tabs.iter())
-            .filter(|t| matches!(t.target, Target::Rail(_)))
+            .filter(|t| matches!(t.target, Target::Rail { .. }))
             .map(|t| t.cut_target)
             .collect()
     }
@@ -247,9 +247,10 @@ struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
-    /// The frame's inner sides as segments, with their index in [`DIRS`].
-    fn rail_sides(&self) -> [(DVec2, DVec2); 4] {
-        let (lo, hi) = (self.lay.inner.min, self.lay.inner.max);
+    /// The sides of board `k`'s opening in the frame as segments, in [`DIRS`] order.
+    fn rail_sides(&self, k: usize) -> [(DVec2, DVec2); 4] {
+        let o = self.lay.opening_of(k);
+        let (lo, hi) = (o.min, o.max);
         [
             (DVec2::new(lo.x, hi.y), hi),
             (lo, DVec2::new(hi.x, lo.y)),
@@ -324,14 +325,16 @@ impl Ctx<'_> {
                 (Target::Board(j), e, s)
             }
             None => {
-                let (a, b) = self.rail_sides()[dir];
+                let (a, b) = self.rail_sides(k)[dir];
                 let (a, b) = (f.uv(a), f.uv(b));
                 // the rail's straight inner side, clear of its rounded corners
                 let room = hw + self.r + self.mill;
                 if c - room < a.x.min(b.x) || c + room > a.x.max(b.x) {
                     return None;
                 }
-                (Target::Rail(dir), Edge { a, b }, dir)
+                let opening = self.lay.cells[k].0;
+                let side = dir;
+                (Target::Rail { opening, side }, Edge { a, b }, 4 * opening + side)
             }
         };
         let length = (tedge.v_at(c - hw) - edge.v_at(c - hw))
@@ -443,8 +446,9 @@ impl Ctx<'_> {
                 }
             }
         }
-        for (i, (a, b)) in self.rail_sides().into_iter().enumerate() {
-            if t.target != Target::Rail(i) && near(a, b, gap) {
+        for (i, (a, b)) in self.rail_sides(t.board).into_iter().enumerate() {
+            let target = matches!(t.target, Target::Rail { side, .. } if side == i);
+            if !target && near(a, b, gap) {
                 return false;
             }
         }
@@ -498,6 +502,9 @@ pub fn find(
         .collect();
     let mut found = Found::default();
     for (&(k, d), list) in sides.iter().zip(&probes) {
+        if std::env::var_os("PCBEND_PANEL_DEBUG").is_some() {
+            eprintln!("board {k} dir {d}: {} probes {:?}", list.len(), list.iter().map(|l| (l.0 as i64, l.1.length as i64, l.1.target)).collect::<Vec<_>>());
+        }
         let mut order: Vec<usize> = (0..list.len()).collect();
         order.sort_by(|&a, &b| list[a].1.length.total_cmp(&list[b].1.length).then(a.cmp(&b)));
         let extent = list.last().map_or(0.0, |l| l.0) - list.first().map_or(0.0, |l| l.0);
@@ -536,7 +543,7 @@ pub fn find(
         grew = false;
         for t in &found.tabs {
             let (a, b) = match t.target {
-                Target::Rail(_) => (t.board, None),
+                Target::Rail { .. } => (t.board, None),
                 Target::Board(j) => (t.board, Some(j)),
             };
             let now = match b {
