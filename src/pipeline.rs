@@ -705,8 +705,11 @@ pub fn run(cfg: &Config) -> Result<Report, Error> {
                 .map(|d| (d, std::path::PathBuf::from(&b.file)))
         }),
     );
-    let panel = (rep.panel.iter())
-        .filter_map(|p| p.drc.as_ref().map(|d| (d, std::path::PathBuf::from(&p.file))));
+    let panel = (rep.panel.iter()).filter_map(|p| {
+        p.drc
+            .as_ref()
+            .map(|d| (d, std::path::PathBuf::from(&p.file)))
+    });
     let checked = checked.chain(panel);
     for (d, board) in checked {
         if d.violations + d.unconnected > 0 {

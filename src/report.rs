@@ -222,7 +222,14 @@ impl Report {
         if let Some(p) = &self.panel {
             s += &format!(
                 "\n  panel ({}): {:.1} x {:.1} mm, {} boards, {} tabs, {} mouse bites, {} fiducials, {} tooling holes",
-                p.file, p.width_mm, p.height_mm, p.boards, p.tabs, p.mouse_bites, p.fiducials, p.tooling_holes
+                p.file,
+                p.width_mm,
+                p.height_mm,
+                p.boards,
+                p.tabs,
+                p.mouse_bites,
+                p.fiducials,
+                p.tooling_holes
             );
             if let Some(d) = &p.drc {
                 s += &format!(", DRC {} / {}", d.violations, d.unconnected);

@@ -26,7 +26,10 @@ const COUNTERPARTS: [(&str, &str); 5] = [
         "PinHeader_1x04_P2.54mm_Vertical",
         "Connector_PinHeader_2.54mm.pretty/PinHeader_1x04_P2.54mm_Vertical",
     ),
-    ("Fiducial_1mm_Mask2mm", "Fiducial.pretty/Fiducial_1mm_Mask2mm"),
+    (
+        "Fiducial_1mm_Mask2mm",
+        "Fiducial.pretty/Fiducial_1mm_Mask2mm",
+    ),
 ];
 
 /// The fab panel's bare holes, which KiCad's library has no footprint for: one unnumbered

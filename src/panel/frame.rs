@@ -68,12 +68,7 @@ pub fn frame(lay: &Layout, spec: &PanelSpec, rules: &DesignRules, rail_cuts: &[C
     let mut parts = FrameParts::default();
     let (olo, ohi) = (lay.outer.min, lay.outer.max);
     let mut outer = Path::new(olo);
-    for q in [
-        DVec2::new(ohi.x, olo.y),
-        ohi,
-        DVec2::new(olo.x, ohi.y),
-        olo,
-    ] {
+    for q in [DVec2::new(ohi.x, olo.y), ohi, DVec2::new(olo.x, ohi.y), olo] {
         outer.line(q);
     }
     parts.edge_cuts.push(outer);
@@ -151,9 +146,21 @@ mod tests {
             sq.line(DVec2::new(q.0, q.1));
         }
         let cuts = [
-            Cut { step: 0, from: DVec2::new(7.0, 0.0), to: DVec2::new(8.0, 0.0) },
-            Cut { step: 0, from: DVec2::new(3.0, 0.0), to: DVec2::new(2.0, 0.0) },
-            Cut { step: 2, from: DVec2::new(6.0, 10.0), to: DVec2::new(4.0, 10.0) },
+            Cut {
+                step: 0,
+                from: DVec2::new(7.0, 0.0),
+                to: DVec2::new(8.0, 0.0),
+            },
+            Cut {
+                step: 0,
+                from: DVec2::new(3.0, 0.0),
+                to: DVec2::new(2.0, 0.0),
+            },
+            Cut {
+                step: 2,
+                from: DVec2::new(6.0, 10.0),
+                to: DVec2::new(4.0, 10.0),
+            },
         ];
         let parts = cut_contour(&sq, &cuts);
         assert_eq!(parts.len(), 4);

@@ -106,7 +106,9 @@ pub enum PanelError {
         found: usize,
         need: f64,
     },
-    #[error("--panel: board {board} is not held by the frame (its tabs only reach boards that are not)")]
+    #[error(
+        "--panel: board {board} is not held by the frame (its tabs only reach boards that are not)"
+    )]
     Loose { board: usize },
     #[error("--panel: nothing to panelise")]
     Empty,
@@ -251,7 +253,8 @@ pub fn build(boards: &[&Board], name: &str, rules: &DesignRules) -> Result<Panel
             .push(mark(TOOLING_HOLE, format!("TH{}", i + 1), at));
     }
     for (i, &at) in fr.fiducials.iter().enumerate() {
-        out.footprints.push(mark(FIDUCIAL, format!("FID{}", i + 1), at));
+        out.footprints
+            .push(mark(FIDUCIAL, format!("FID{}", i + 1), at));
     }
     let size = lay.outer.max - lay.outer.min;
     out.notes.push(Note {
@@ -286,4 +289,144 @@ pub fn board_path(combined: &std::path::Path) -> std::path::PathBuf {
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "board".into());
     combined.with_file_name(format!("{stem}-panel.kicad_pcb"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::point_segment_distance;
+
+    /// A counter-clockwise polygon as a closed board outline, with one via of net `net`
+    /// at its centre.
+    fn board(pts: &[(f64, f64)], net: &str) -> Board {
+        let q: Vec<DVec2> = pts.iter().map(|&(x, y)| DVec2::new(x, y)).collect();
+        let mut p = Path::new(q[0]);
+        for &v in &q[1..] {
+            p.line(v);
+        }
+        p.line(q[0]);
+        let c = q.iter().sum::<DVec2>() / q.len() as f64;
+        Board {
+            edge_cuts: vec![p],
+            vias: vec![crate::board::Via {
+                at: c,
+                size: 0.8,
+                drill: 0.4,
+                net: net.into(),
+            }],
+            ..Board::default()
+        }
+    }
+
+    fn ring(p: &Path) -> Vec<DVec2> {
+        let mut v = p.polyline(0.05);
+        v.pop();
+        v
+    }
+
+    fn dist(q: DVec2, ring: &[DVec2]) -> f64 {
+        (0..ring.len())
+            .map(|i| point_segment_distance(q, ring[i], ring[(i + 1) % ring.len()]))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// A triangle, a square and an L: each gets two tabs or more, every mouse bite lies
+    /// outside every board (disk clear of the outline) and a routing tolerance inside its
+    /// tab's sides, the items keep their nets, and the panel carries three tooling holes
+    /// and three fiducials on its rails.
+    #[test]
+    fn three_shapes_hang_from_the_frame() {
+        let boards = [
+            board(&[(0.0, 0.0), (40.0, 0.0), (20.0, 34.6)], "A"),
+            board(&[(0.0, 0.0), (30.0, 0.0), (30.0, 30.0), (0.0, 30.0)], "B"),
+            board(
+                &[
+                    (0.0, 0.0),
+                    (40.0, 0.0),
+                    (40.0, 15.0),
+                    (15.0, 15.0),
+                    (15.0, 40.0),
+                    (0.0, 40.0),
+                ],
+                "C",
+            ),
+        ];
+        let refs: Vec<&Board> = boards.iter().collect();
+        let rules = DesignRules::default();
+        let spec = PanelSpec::KIKIT;
+        let p = build(&refs, "t-panel", &rules).expect("panel");
+        assert_eq!((p.boards, p.fiducials, p.tooling_holes), (3, 3, 3));
+        let lay = layout::grid(&refs, &spec);
+        let outlines: Vec<Vec<DVec2>> = (boards.iter().zip(&lay.offsets))
+            .map(|(b, &o)| ring(&translate(b, o).edge_cuts[0]))
+            .collect();
+        let rh = spec.bite_drill / 2.0;
+        let bites: Vec<DVec2> = (p.board.footprints.iter())
+            .filter(|f| f.footprint == MOUSE_BITE)
+            .map(|f| f.at)
+            .collect();
+        assert_eq!(bites.len(), p.mouse_bites);
+        assert!(p.tabs >= 6, "{} tabs", p.tabs);
+        let mut per_board = [0usize; 3];
+        for &b in &bites {
+            for (k, o) in outlines.iter().enumerate() {
+                let d = dist(b, o);
+                assert!(d >= rh - 1e-9, "bite {b} reaches into board {k} ({d})");
+                if d < rh + 1e-6 {
+                    per_board[k] += 1;
+                }
+            }
+            // inside its tab: a hole radius plus the routing tolerance from every cut
+            // that is left (the board edge under the tab is gone)
+            for c in &p.board.edge_cuts {
+                let pts = c.polyline(0.05);
+                for w in pts.windows(2) {
+                    let d = point_segment_distance(b, w[0], w[1]);
+                    assert!(
+                        d >= rh + crate::rules::OUTLINE_TOLERANCE - 1e-6,
+                        "bite {b} is {d} mm from a cut"
+                    );
+                }
+            }
+        }
+        // each board's bites: at least two tabs' worth
+        let per_tab = bites.len() / p.tabs.max(1);
+        for (k, &n) in per_board.iter().enumerate() {
+            assert!(n >= 2 * per_tab.min(3), "board {k}: {n} bites");
+        }
+        assert_eq!(p.board.nets(), vec!["A", "B", "C"]);
+        let rail = |q: DVec2| {
+            let o = &lay.outer;
+            let edge = (q.x - o.min.x)
+                .min(o.max.x - q.x)
+                .min(q.y - o.min.y)
+                .min(o.max.y - q.y);
+            edge > 0.0 && edge < spec.rail
+        };
+        for f in &p.board.footprints {
+            if f.footprint == FIDUCIAL || f.footprint == TOOLING_HOLE {
+                assert!(rail(f.at), "{} at {} is on the rail", f.reference, f.at);
+            }
+        }
+    }
+
+    /// A board with no straight edge long enough for a tab (a many-sided polygon of 2 mm
+    /// sides) is refused by name.
+    #[test]
+    fn a_board_without_straight_edges_is_refused() {
+        let round: Vec<(f64, f64)> = (0..60)
+            .map(|i| {
+                let a = i as f64 * std::f64::consts::TAU / 60.0;
+                (20.0 * a.cos(), 20.0 * a.sin())
+            })
+            .collect();
+        let b = board(&round, "A");
+        let sq = board(&[(0.0, 0.0), (30.0, 0.0), (30.0, 30.0), (0.0, 30.0)], "B");
+        match build(&[&sq, &b], "t", &DesignRules::default()) {
+            Err(PanelError::TooFewTabs {
+                board: 2, found: 0, ..
+            }) => {}
+            other => panic!("{other:?}"),
+        }
+    }
 }

@@ -58,7 +58,10 @@ struct Seg {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Target {
     /// The side in `DIRS[side]` of the frame's opening `opening`.
-    Rail { opening: usize, side: usize },
+    Rail {
+        opening: usize,
+        side: usize,
+    },
     Board(usize),
 }
 
@@ -334,15 +337,29 @@ impl Ctx<'_> {
                 }
                 let opening = self.lay.cells[k].0;
                 let side = dir;
-                (Target::Rail { opening, side }, Edge { a, b }, 4 * opening + side)
+                (
+                    Target::Rail { opening, side },
+                    Edge { a, b },
+                    4 * opening + side,
+                )
             }
         };
-        let length = (tedge.v_at(c - hw) - edge.v_at(c - hw))
-            .max(tedge.v_at(c + hw) - edge.v_at(c + hw));
-        let shortest = (tedge.v_at(c - hw) - edge.v_at(c - hw))
-            .min(tedge.v_at(c + hw) - edge.v_at(c + hw));
-        if length > self.spec.max_tab_length || shortest < 2.0 * fillet_reach(self.r) + GAP_SLACK
-        {
+        let mut length: f64 = 0.0;
+        for sigma in [-1.0, 1.0] {
+            let u = c + sigma * hw;
+            let side = tedge.v_at(u) - edge.v_at(u);
+            // the two fillets must fit on the side, with some straight between them
+            let t = |e: &Edge, s: DVec2| {
+                let dir = DVec2::new(sigma, sigma * (e.b.y - e.a.y) / (e.b.x - e.a.x));
+                let (_, _, on_side) = fillet(DVec2::ZERO, s, dir.normalize(), self.r);
+                on_side.length()
+            };
+            if side < t(&edge, DVec2::Y) + t(&tedge, -DVec2::Y) + GAP_SLACK {
+                return None;
+            }
+            length = length.max(side);
+        }
+        if length > self.spec.max_tab_length {
             return None;
         }
         Some(Probe {
@@ -433,9 +450,7 @@ impl Ctx<'_> {
         let gap = self.mill + GAP_SLACK;
         let sides = [(t.quad[0], t.quad[1]), (t.quad[3], t.quad[2])];
         let near = |a: DVec2, b: DVec2, w: f64| {
-            sides
-                .iter()
-                .any(|&(p, q)| segment_distance(p, q, a, b) < w)
+            sides.iter().any(|&(p, q)| segment_distance(p, q, a, b) < w)
         };
         for (j, segs) in self.segs.iter().enumerate() {
             for s in segs {
@@ -502,11 +517,14 @@ pub fn find(
         .collect();
     let mut found = Found::default();
     for (&(k, d), list) in sides.iter().zip(&probes) {
-        if std::env::var_os("PCBEND_PANEL_DEBUG").is_some() {
-            eprintln!("board {k} dir {d}: {} probes {:?}", list.len(), list.iter().map(|l| (l.0 as i64, l.1.length as i64, l.1.target)).collect::<Vec<_>>());
-        }
         let mut order: Vec<usize> = (0..list.len()).collect();
-        order.sort_by(|&a, &b| list[a].1.length.total_cmp(&list[b].1.length).then(a.cmp(&b)));
+        order.sort_by(|&a, &b| {
+            list[a]
+                .1
+                .length
+                .total_cmp(&list[b].1.length)
+                .then(a.cmp(&b))
+        });
         let extent = list.last().map_or(0.0, |l| l.0) - list.first().map_or(0.0, |l| l.0);
         let mut here: Vec<f64> = Vec::new();
         for i in order {
@@ -514,7 +532,10 @@ pub fn find(
                 break;
             }
             let (c, pr) = &list[i];
-            if here.iter().any(|h| (h - c).abs() < spec.tab_spread * extent) {
+            if here
+                .iter()
+                .any(|h| (h - c).abs() < spec.tab_spread * extent)
+            {
                 continue;
             }
             // (a tab between two boards is probed from both; the spacing check keeps one)
@@ -547,10 +568,12 @@ pub fn find(
                 Target::Board(j) => (t.board, Some(j)),
             };
             let now = match b {
-                None => !held[a] && {
-                    held[a] = true;
-                    true
-                },
+                None => {
+                    !held[a] && {
+                        held[a] = true;
+                        true
+                    }
+                }
                 Some(b) if held[a] != held[b] => {
                     held[a] = true;
                     held[b] = true;
