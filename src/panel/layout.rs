@@ -55,15 +55,15 @@ pub fn grid(boards: &[&Board], spec: &PanelSpec) -> Layout {
     };
     let mut offsets = Vec::with_capacity(n);
     let mut cells = Vec::with_capacity(n);
-    for k in 0..n {
+    for (k, bb) in boxes.iter().enumerate() {
         let (r, c) = (k / cols, k % cols);
         let x0 = spec.space * (c + 1) as f64 + col_w[..c].iter().sum::<f64>();
         // row 0 at the top: y grows upwards on the sheet
         let y1 = top(r) - spec.space;
         let cell_min = DVec2::new(x0, y1 - row_h[r]);
         let cell = DVec2::new(col_w[c], row_h[r]);
-        let want = cell_min + (cell - size(k)) / 2.0;
-        let off = want - boxes[k].min;
+        let want = cell_min + (cell - (bb.max - bb.min)) / 2.0;
+        let off = want - bb.min;
         offsets.push(DVec2::new(um(off.x), um(off.y)));
         cells.push((r, c));
     }
