@@ -54,6 +54,9 @@ pub struct BomData {
     pub jlc_rotation: f64,
     /// Through-hole, soldered by hand: not in the SMT files.
     pub tht: bool,
+    /// Made with the board, nothing to buy or place (a fab panel's fiducials, mouse bites
+    /// and tooling holes): in no BOM or placement file.
+    pub board_only: bool,
 }
 
 /// A copper track: lines and arcs of one width on one layer.

@@ -18,9 +18,15 @@ fn cpl_angle(deg: f64) -> String {
     format!("{:.2}", r + 0.0)
 }
 
+/// The parts of a board: every footprint but those made with the board itself (a panel's
+/// fiducials and holes).
+fn parts(b: &Board) -> impl Iterator<Item = &PlacedFootprint> {
+    b.footprints.iter().filter(|f| !f.bom.board_only)
+}
+
 /// The parts an assembly house places: everything but the hand-soldered through-hole parts.
 fn assembled(b: &Board) -> impl Iterator<Item = &PlacedFootprint> {
-    b.footprints.iter().filter(|f| !f.bom.tht)
+    parts(b).filter(|f| !f.bom.tht)
 }
 
 /// Placement rows in mm, Y up, from the lower-left corner of the board outline: (reference,
@@ -82,7 +88,7 @@ pub fn pcbway_cpl(b: &Board) -> String {
 /// PCBWay BOM (KiKit's column set).
 pub fn pcbway_bom(b: &Board) -> String {
     let mut groups: BTreeMap<(String, String), Vec<&PlacedFootprint>> = BTreeMap::new();
-    for f in &b.footprints {
+    for f in parts(b) {
         groups
             .entry((f.value.clone(), f.footprint.clone()))
             .or_default()
@@ -118,12 +124,14 @@ pub fn order_notes(b: &Board, rules: &DesignRules, stem: &str, assembly: &str) -
     let bb = b.bbox();
     let size = bb.max - bb.min;
     let mut kinds: BTreeMap<(String, String, bool), usize> = BTreeMap::new();
-    for f in &b.footprints {
+    for f in parts(b) {
         *kinds
             .entry((f.value.clone(), f.bom.mpn.clone(), f.bom.tht))
             .or_default() += 1;
     }
-    let slots = b.edge_cuts.len().saturating_sub(1);
+    // closed contours but the outline (a panel's outline is open pieces joined by tabs)
+    let closed = (b.edge_cuts.iter()).filter(|p| p.steps.len() > 1 && p.last() == p.start);
+    let slots = closed.count().saturating_sub(1);
     let mut s = format!(
         "Order parameters for {name}\n\
          ==========================\n\

@@ -689,6 +689,14 @@ pub fn run(cfg: &Config) -> Result<Report, Error> {
                 &path, &pb.board, rules, &hint, &sub,
             )?);
         }
+        if let Some(p) = &d.panel {
+            let path = crate::panel::board_path(&cfg.output);
+            let note = crate::panel::order_note(p) + &hint;
+            let sub = dir.join(&p.board.name);
+            files.extend(crate::fab::write_package(
+                &path, &p.board, rules, &note, &sub,
+            )?);
+        }
         rep.outputs
             .extend(files.iter().map(|p| p.display().to_string()));
         rep.seconds.fab = t.elapsed().as_secs_f64();

@@ -150,35 +150,60 @@ fn copper(root: &Sx) -> Vec<(DVec2, DVec2, f64)> {
     out
 }
 
+/// The example icosahedron in two patches at 100x100, with its fab package.
 #[test]
 fn icosahedron_panel_of_two_patch_boards() {
-    let test = "icosahedron_panel_of_two_patch_boards";
+    check(
+        "examples/icosahedron-35mm.off",
+        "100x100",
+        2,
+        "icosahedron_panel_of_two_patch_boards",
+        true,
+    );
+}
+
+/// The paper's dome in seven patches at 150x150 (KiCad's DRC of the 447 x 461 mm panel
+/// takes about 3 minutes: `cargo test --release --test panel -- --ignored`).
+#[test]
+#[ignore]
+fn dome_panel_of_seven_patch_boards() {
+    let test = "dome_panel_of_seven_patch_boards";
+    let Some(p) = common::paper_mesh("dome-081") else {
+        common::skip_no_mesh(test, "dome-081");
+        return;
+    };
+    check(p.to_str().unwrap(), "150x150", 7, test, false);
+}
+
+fn check(mesh: &str, max: &str, patches: usize, test: &str, fab: bool) {
     let kicad = common::kicad_available(test);
     let dir = common::scratch(test);
-    let board = dir.join("ico.kicad_pcb");
+    let board = dir.join("pan.kicad_pcb");
     let rep = dir.join("r.json");
-    let mesh = common::root().join("examples/icosahedron-35mm.off");
-    common::run_ok(
-        &[
-            mesh.to_str().unwrap(),
-            "-o",
-            board.to_str().unwrap(),
-            "--max-board",
-            "100x100",
-            "--panel",
-            "--report",
-            rep.to_str().unwrap(),
-            "-q",
-        ],
-        test,
-    );
+    let mesh = common::root().join(mesh);
+    let fab_dir = dir.join("fab");
+    let mut args = vec![
+        mesh.to_str().unwrap(),
+        "-o",
+        board.to_str().unwrap(),
+        "--max-board",
+        max,
+        "--panel",
+        "--report",
+        rep.to_str().unwrap(),
+        "-q",
+    ];
+    if fab && kicad {
+        args.extend(["--fab", fab_dir.to_str().unwrap()]);
+    }
+    common::run_ok(&args, test);
     let r: serde_json::Value = serde_json::from_slice(&common::read(&rep)).unwrap();
     let n = r["patch_boards"].as_array().unwrap().len();
-    assert_eq!(n, 2, "{test}: the example splits in two at 100x100");
-    let pfile = dir.join("ico-panel.kicad_pcb");
+    assert_eq!(n, patches, "{test}: {patches} patches at {max}");
+    let pfile = dir.join("pan-panel.kicad_pcb");
     let rp = &r["panel"];
     assert_eq!(rp["file"], pfile.to_str().unwrap());
-    assert!(dir.join("ico-panel.kicad_pro").is_file());
+    assert!(dir.join("pan-panel.kicad_pro").is_file());
     let root = parse(&String::from_utf8(common::read(&pfile)).unwrap());
     let panel: Parsed = read_board(&pfile);
 
@@ -187,7 +212,7 @@ fn icosahedron_panel_of_two_patch_boards() {
     let mut outlines: Vec<Vec<DVec2>> = Vec::new();
     let mut parts = 0;
     for k in 1..=n {
-        let pk = dir.join(format!("ico-p{k}.kicad_pcb"));
+        let pk = dir.join(format!("pan-p{k}.kicad_pcb"));
         let b = read_board(&pk);
         let conn = format!("J{k}");
         let off = DVec2::from(panel.at[&conn]) - DVec2::from(b.at[&conn]);
@@ -331,6 +356,34 @@ fn icosahedron_panel_of_two_patch_boards() {
     let text = String::from_utf8(common::read(&pfile)).unwrap();
     assert!(text.contains("(solder_mask_margin 0.5) (clearance 0.6)"));
 
+    eprintln!(
+        "{test}: panel {:.1} x {:.1} mm, {n} boards, {} tabs, {} mouse bites",
+        rp["width_mm"].as_f64().unwrap(),
+        rp["height_mm"].as_f64().unwrap(),
+        rp["tabs"],
+        bites.len()
+    );
+    if fab && kicad {
+        // the panel's own package: its marks and holes drilled, in no assembly file
+        let pkg = fab_dir.join("pan-panel");
+        let cpl = String::from_utf8(common::read(&pkg.join("pan-panel-cpl-jlcpcb.csv"))).unwrap();
+        let smt: usize = (1..=n)
+            .map(|k| {
+                let f = fab_dir.join(format!("pan-p{k}/pan-p{k}-cpl-jlcpcb.csv"));
+                String::from_utf8(common::read(&f)).unwrap().lines().count() - 1
+            })
+            .sum();
+        assert_eq!(
+            cpl.lines().count() - 1,
+            smt,
+            "panel CPL = the boards' parts"
+        );
+        assert!(!cpl.contains("\nMB") && !cpl.contains("\nFID") && !cpl.contains("\nTH"));
+        let drl = String::from_utf8(common::read(&pkg.join("gerbers/pan-panel-NPTH.drl"))).unwrap();
+        let hits = drl.lines().filter(|l| l.starts_with('X')).count();
+        assert_eq!(hits, bites.len() + tooling.len(), "NPTH drill hits");
+        assert!(pkg.join("pan-panel-gerbers.zip").is_file());
+    }
     if kicad {
         let d = drc(&pfile);
         assert_eq!(

@@ -206,6 +206,7 @@ impl Part {
             lcsc: self.lcsc.clone(),
             jlc_rotation: self.jlc_rotation,
             tht: self.tht,
+            board_only: false,
         }
     }
 

@@ -194,7 +194,10 @@ fn mark(footprint: &str, reference: String, at: DVec2) -> PlacedFootprint {
         angle: 0.0,
         pad_nets: Default::default(),
         properties: Default::default(),
-        bom: Default::default(),
+        bom: crate::board::BomData {
+            board_only: true,
+            ..Default::default()
+        },
     }
 }
 
@@ -236,7 +239,12 @@ pub fn build(boards: &[&Board], name: &str, rules: &DesignRules) -> Result<Panel
         out.vias.extend(p.board.vias.iter().cloned());
         out.zones.extend(p.board.zones.iter().cloned());
         out.zone_fills.extend(p.board.zone_fills.iter().cloned());
-        out.wiring.extend(p.board.wiring.iter().cloned());
+        // each cable is on the two boards it joins: once on the panel
+        for w in &p.board.wiring {
+            if !out.wiring.contains(w) {
+                out.wiring.push(w.clone());
+            }
+        }
     }
     for t in &found.tabs {
         out.edge_cuts.extend(t.sides.iter().cloned());
@@ -280,6 +288,16 @@ pub fn build(boards: &[&Board], name: &str, rules: &DesignRules) -> Result<Panel
         fiducials: fr.fiducials.len(),
         tooling_holes: fr.tooling.len(),
     })
+}
+
+/// What the fab's order notes say of a panel.
+pub fn order_note(p: &Panel) -> String {
+    format!(
+        "\nPanel: {} boards in one {:.1} x {:.1} mm frame (panelised by the customer: order it \
+         as one board of that size), held by {} tabs with {} mouse-bite holes; {} tooling holes \
+         and {} fiducials on the rails. Break the boards out at the mouse bites after assembly.\n",
+        p.boards, p.size.x, p.size.y, p.tabs, p.mouse_bites, p.tooling_holes, p.fiducials
+    )
 }
 
 /// The panel's file beside the combined board: `NAME-panel.kicad_pcb`.
