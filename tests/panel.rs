@@ -289,7 +289,7 @@ fn check(mesh: &str, max: &str, patches: usize, test: &str, fab: bool) {
                 "bite {b} reaches into board {}",
                 k + 1
             );
-            if d < rh + 1e-3 {
+            if d < rh + 0.01 {
                 per_board[k].push(b);
             }
         }

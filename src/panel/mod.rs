@@ -390,7 +390,7 @@ mod tests {
             for (k, o) in outlines.iter().enumerate() {
                 let d = dist(b, o);
                 assert!(d >= rh - 1e-9, "bite {b} reaches into board {k} ({d})");
-                if d < rh + 1e-6 {
+                if d < rh + 0.01 {
                     per_board[k] += 1;
                 }
             }

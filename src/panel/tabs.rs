@@ -42,6 +42,10 @@ const MAX_TILT: f64 = 1.0;
 /// Distance between the tab positions tried along a side, mm.
 const PROBE_STEP: f64 = 1.0;
 
+/// How far a mouse bite's hole keeps off the board edge it follows, mm: the file's
+/// nanometre rounding must not put it a hair inside the board.
+const BITE_SLACK: f64 = 0.001;
+
 /// Slack on the mill-diameter gaps, so the written (nanometre-rounded) geometry keeps them.
 const GAP_SLACK: f64 = 0.05;
 
@@ -438,7 +442,7 @@ impl Ctx<'_> {
         (0..count)
             .map(|i| {
                 let u = c + (i as f64 - (count - 1) as f64 / 2.0) * self.spec.bite_spacing;
-                let q = DVec2::new(u, edge.v_at(u)) + n * rh;
+                let q = DVec2::new(u, edge.v_at(u)) + n * (rh + BITE_SLACK);
                 f.xy(q.x, q.y)
             })
             .collect()
