@@ -413,6 +413,22 @@ mod tests {
             assert!(n >= 2 * per_tab.min(3), "board {k}: {n} bites");
         }
         assert_eq!(p.board.nets(), vec!["A", "B", "C"]);
+        // every board hangs from the rail or backbone right below it (the first row's
+        // strips must not look past the backbone for the second row's boards)
+        let placed: Vec<Placed> = (boards.iter().zip(&lay.offsets))
+            .map(|(b, &o)| Placed {
+                board: translate(b, o),
+                outer: 0,
+            })
+            .collect();
+        let found = tabs::find(&placed, &lay, &spec, &rules).unwrap();
+        assert_eq!(found.tabs.len(), p.tabs);
+        for k in 0..3 {
+            assert!(
+                found.tabs.iter().any(|t| t.board == k && t.dir == 1),
+                "board {k} has no tab down"
+            );
+        }
         let rail = |q: DVec2| {
             let o = &lay.outer;
             let edge = (q.x - o.min.x)

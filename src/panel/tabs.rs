@@ -311,10 +311,12 @@ impl Ctx<'_> {
         let hw = self.spec.tab_width / 2.0;
         let (edge, step) = self.edge_at(k, &f, c, 1.0)?;
         let v0 = edge.v_at(c - hw).min(edge.v_at(c + hw));
-        // the nearest other board across the strip (widened by a mill diameter)
+        // the nearest other board of the same row across the strip (other rows lie beyond
+        // the backbone)
         let mut near: Option<(f64, usize)> = None;
+        let row = |j: usize| self.lay.cells[j].0;
         for (j, segs) in self.segs.iter().enumerate() {
-            if j == k {
+            if j == k || row(j) != row(k) {
                 continue;
             }
             for s in segs {
