@@ -221,6 +221,7 @@ impl Part {
             lcsc: self.lcsc.clone(),
             jlc_rotation: self.jlc_rotation,
             tht: self.tht,
+            board_only: false,
         }
     }
 
