@@ -163,9 +163,8 @@ fn icosahedron_panel_of_two_patch_boards() {
 }
 
 /// The paper's dome in seven patches at 150x150 (KiCad's DRC of the 447 x 461 mm panel
-/// takes about 3 minutes: `cargo test --release --test panel -- --ignored`).
+/// takes about 3 minutes).
 #[test]
-#[ignore]
 fn dome_panel_of_seven_patch_boards() {
     let test = "dome_panel_of_seven_patch_boards";
     let Some(p) = common::paper_mesh("dome-081") else {
