@@ -19,17 +19,18 @@ pub enum Column {
     Strip,
     /// A face's plate.
     Plate,
-    /// A housing's wall, from the board up to the top of the lid.
-    Wall,
-    /// A housing's lid over its open cavity.
-    Lid,
+    /// A housing's wall, from the board up to the top of its lid (index in
+    /// [`Heights::tops`]).
+    Wall(u16),
+    /// A housing's lid over its open cavity (index in [`Heights::tops`]).
+    Lid(u16),
 }
 
-/// The housings and holes of one face, as snapped counter-clockwise rectangles.
+/// The housings and holes of one face, as snapped counter-clockwise convex polygons.
 #[derive(Clone, Debug, Default)]
 pub struct FaceShapes {
-    /// (cavity, cavity grown by the wall) per housing.
-    pub housings: Vec<([DVec2; 4], [DVec2; 4])>,
+    /// (cavity, its wall ring's outline, index of its top in [`Heights::tops`]) per housing.
+    pub housings: Vec<([DVec2; 4], Vec<DVec2>, u16)>,
     /// Holes through everything (the connector and its clearance).
     pub holes: Vec<[DVec2; 4]>,
 }
@@ -72,7 +73,7 @@ impl<'a> Shapes<'a> {
             out.push((g, &p.ring));
         }
         for f in self.faces.iter().flatten() {
-            for (c, g) in &f.housings {
+            for (c, g, _) in &f.housings {
                 out.push((Group::B, c));
                 out.push((Group::A, g));
             }
@@ -98,25 +99,28 @@ impl<'a> Shapes<'a> {
         if f.holes.iter().any(|h| in_convex(p, h)) {
             return Column::Empty;
         }
-        if f.housings.iter().any(|(c, _)| in_convex(p, c)) {
-            return Column::Lid;
+        if let Some((_, _, k)) = f.housings.iter().find(|(c, _, _)| in_convex(p, c)) {
+            return Column::Lid(*k);
         }
-        if f.housings.iter().any(|(_, g)| in_convex(p, g)) {
-            return Column::Wall;
+        // clipped, snapped rings: convex up to the grid, so the general test
+        if let Some((_, _, k)) = f.housings.iter().find(|(_, g, _)| in_polygon(p, g)) {
+            return Column::Wall(*k);
         }
         Column::Plate
     }
 }
 
+/// Heights closer than this are the same level, mm (far below the STL's f32 resolution).
+pub const SAME: f64 = 1e-9;
+
 /// The heights a column's material spans, mm above the board.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Heights {
     pub strip: f64,
     pub plate: f64,
-    /// Underside of the lid.
-    pub lid_bottom: f64,
-    /// Top of the housings.
-    pub top: f64,
+    pub lid: f64,
+    /// Tops of the housings: the diffuser's height first, then the lowered ones in use.
+    pub tops: Vec<f64>,
 }
 
 impl Heights {
@@ -126,16 +130,24 @@ impl Heights {
             Column::Empty => None,
             Column::Strip => Some((0.0, self.strip)),
             Column::Plate => Some((0.0, self.plate)),
-            Column::Wall => Some((0.0, self.top)),
-            Column::Lid => Some((self.lid_bottom, self.top)),
+            Column::Wall(k) => Some((0.0, self.tops[k as usize])),
+            Column::Lid(k) => {
+                let t = self.tops[k as usize];
+                Some((t - self.lid, t))
+            }
         }
     }
 
-    /// Every height some column starts or ends at, ascending, without repeats.
+    /// Every height some column starts or ends at, ascending, without repeats: heights
+    /// within [`SAME`] of each other (a lowered top and another's lid underside, computed
+    /// by different sums) are one level, the first of them.
     pub fn levels(&self) -> Vec<f64> {
-        let mut z = vec![0.0, self.strip, self.plate, self.lid_bottom, self.top];
+        let mut z = vec![0.0, self.strip, self.plate];
+        for &t in &self.tops {
+            z.extend([t - self.lid, t]);
+        }
         z.sort_by(f64::total_cmp);
-        z.dedup();
+        z.dedup_by(|b, a| *b - *a < SAME);
         z
     }
 }
@@ -173,13 +185,14 @@ mod tests {
             FaceShapes {
                 housings: vec![(
                     rect_corners(DVec2::new(3.0, 3.0), 0.3, DVec2::new(1.0, 0.5)),
-                    rect_corners(DVec2::new(3.0, 3.0), 0.3, DVec2::new(1.8, 1.3)),
+                    rect_corners(DVec2::new(3.0, 3.0), 0.3, DVec2::new(1.8, 1.3)).to_vec(),
+                    0,
                 )],
                 holes: vec![rect_corners(DVec2::new(7.0, 7.0), 0.0, DVec2::splat(1.0))],
             }
         });
-        assert_eq!(sh.column(DVec2::new(3.0, 3.0)), Column::Lid);
-        assert_eq!(sh.column(DVec2::new(3.0, 4.1)), Column::Wall);
+        assert_eq!(sh.column(DVec2::new(3.0, 3.0)), Column::Lid(0));
+        assert_eq!(sh.column(DVec2::new(3.0, 4.1)), Column::Wall(0));
         assert_eq!(sh.column(DVec2::new(7.0, 7.0)), Column::Empty);
         assert_eq!(sh.column(DVec2::new(8.0, 2.0)), Column::Plate);
         assert_eq!(sh.column(DVec2::new(11.0, 5.0)), Column::Strip);

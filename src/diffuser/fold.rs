@@ -1,5 +1,6 @@
-//! Does the diffuser fit once folded? Every face's rigid parts — its plate and its housings
-//! (each wall ring as its convex box, clipped to the face) — are carried onto the mesh the
+//! Does the diffuser fit once folded? Every face's rigid parts — its plate (pulled back at
+//! concave folds) and its housings (each wall ring as built, clipped to the face, up to its
+//! own top) — are carried onto the mesh the
 //! way the board's face is (the fold-back map, lifted along the face normal above the
 //! board's thickness) and tested against those of every face it shares a vertex with, and
 //! against that face's board, as convex polyhedra with the separating-axis test
@@ -95,31 +96,41 @@ fn clip(poly: &[DVec2], t: &[DVec2; 3]) -> Vec<DVec2> {
     out
 }
 
-/// Folds the plates and housings (`plate` thick, `height` tall, on a board `board` thick)
-/// and tests them; `tol` is the overlap rounding may leave, mm.
+/// Folds the plates (`plates`: each face's convex outline, `plate` thick) and housings (each
+/// up to its top) on a board `board` thick and tests them; `tol` is the overlap rounding may
+/// leave, mm.
 pub fn check(
     mesh: &Mesh,
     sheet: &Sheet,
     housings: &[Housing],
+    plates: &[Vec<DVec2>],
     plate: f64,
-    height: f64,
     board: f64,
     tol: f64,
 ) -> FoldReport {
     let mut pieces: Vec<Vec<Piece>> = (0..mesh.faces.len())
         .map(|f| {
             let t = sheet.face(f).trimmed;
-            vec![
-                prism(mesh, sheet, f, &t, 0.0, board, true),
-                prism(mesh, sheet, f, &t, board, board + plate, false),
-            ]
+            let mut v = vec![prism(mesh, sheet, f, &t, 0.0, board, true)];
+            if plates[f].len() >= 3 {
+                v.push(prism(
+                    mesh,
+                    sheet,
+                    f,
+                    &plates[f],
+                    board,
+                    board + plate,
+                    false,
+                ));
+            }
+            v
         })
         .collect();
     for h in housings {
         let t = sheet.face(h.face).trimmed;
-        let ring = clip(&h.corners(h.wall), &t);
+        let ring = clip(&h.ring, &t);
         if ring.len() >= 3 {
-            let p = prism(mesh, sheet, h.face, &ring, board, board + height, false);
+            let p = prism(mesh, sheet, h.face, &ring, board, board + h.top, false);
             pieces[h.face].push(p);
         }
     }
@@ -187,17 +198,22 @@ mod tests {
                 let (p, q) = (t[e], t[(e + 1) % 3]);
                 let inward = (q - p).normalize().perp();
                 let half = DVec2::new(2.0, 1.5);
+                let centre = (p + q) / 2.0 + inward * (d + 0.8 + half.y);
+                let angle = (q - p).to_angle();
                 Housing {
                     face: f,
                     module_centre: DVec2::ZERO,
-                    centre: (p + q) / 2.0 + inward * (d + 0.8 + half.y),
-                    angle: (q - p).to_angle(),
+                    centre,
+                    angle,
                     half,
                     wall: 0.8,
+                    top: height,
+                    ring: super::super::housing::rect_corners(centre, angle, half + 0.8).to_vec(),
                 }
             })
             .collect();
-        check(&mesh, &sheet, &hs, 0.6, height, 0.6, 1e-6)
+        let plates: Vec<Vec<DVec2>> = (0..2).map(|f| sheet.face(f).trimmed.to_vec()).collect();
+        check(&mesh, &sheet, &hs, &plates, 0.6, 0.6, 1e-6)
     }
 
     /// In a 120° valley (60° between the faces' outsides) a point x mm from the fold line

@@ -25,6 +25,12 @@ pub struct Housing {
     pub half: DVec2,
     /// Wall thickness around the cavity.
     pub wall: f64,
+    /// Top of the lid above the board: the diffuser's height, or lower near a concave fold
+    /// ([`super::concave`]).
+    pub top: f64,
+    /// Outline of the wall ring as built (convex, counter-clockwise): the cavity grown by the
+    /// wall, clipped where a concave fold needs it.
+    pub ring: Vec<DVec2>,
 }
 
 impl Housing {
@@ -86,9 +92,17 @@ pub fn cavity(m: &Module, r: &Rect, clearance: f64) -> Option<(DVec2, DVec2)> {
     Some((centre, (hi - lo) / 2.0 + DVec2::splat(clearance)))
 }
 
-/// The housing over module rectangle `r` on `face`.
-pub fn housing(m: &Module, r: &Rect, face: usize, clearance: f64, wall: f64) -> Option<Housing> {
+/// The housing over module rectangle `r` on `face`, `top` high.
+pub fn housing(
+    m: &Module,
+    r: &Rect,
+    face: usize,
+    clearance: f64,
+    wall: f64,
+    top: f64,
+) -> Option<Housing> {
     let (centre, half) = cavity(m, r, clearance)?;
+    let ring = rect_corners(centre, r.angle, half + DVec2::splat(wall)).to_vec();
     Some(Housing {
         face,
         module_centre: r.centre,
@@ -96,6 +110,8 @@ pub fn housing(m: &Module, r: &Rect, face: usize, clearance: f64, wall: f64) -> 
         angle: r.angle,
         half,
         wall,
+        top,
+        ring,
     })
 }
 
@@ -119,7 +135,8 @@ mod tests {
             angle: std::f64::consts::FRAC_PI_2,
             size: m.size(),
         };
-        let h = housing(&m, &r, 3, 0.1, 0.8).unwrap();
+        let h = housing(&m, &r, 3, 0.1, 0.8, 3.0).unwrap();
+        assert_eq!(h.ring, h.corners(0.8).to_vec());
         assert!((h.half - DVec2::new(1.905 + 0.1, 1.5 + 0.1)).length() < 1e-9);
         // box centre (3.055, 1.73) is 0.5 mm right of the module centre (2.555, 1.73): turned
         // 90° that is 0.5 mm up

@@ -45,6 +45,7 @@
 
 pub mod arrange;
 pub mod columns;
+pub mod concave;
 pub mod fold;
 pub mod housing;
 pub mod pieces;
@@ -166,13 +167,12 @@ impl DiffuserOptions {
         Ok(())
     }
 
-    fn heights(&self) -> Heights {
-        Heights {
-            strip: self.strip,
-            plate: self.plate,
-            lid_bottom: self.height - self.lid,
-            top: self.height,
-        }
+    /// The lowest top a housing may be lowered to near a concave fold: the module's
+    /// tallest part under the lid, and the lid's underside above the plates and strips (as
+    /// [`Self::validate`] asks of the full height).
+    fn floor(&self, module: &Module) -> Result<f64, String> {
+        let (_, tall) = housing::tallest_part(module)?;
+        Ok((tall + self.lid).max(self.plate.max(self.strip) + self.lid + 2.0 * GRID))
     }
 }
 
@@ -195,6 +195,16 @@ pub struct DiffuserReport {
     /// boards; [`fold`]), and the deepest overlap, mm.
     pub fold_collisions: usize,
     pub fold_worst_overlap: f64,
+    /// Housings whose lid was lowered below `height` to fold shut at a concave fold, and
+    /// the lowest top, mm ([`concave`]).
+    pub lowered: usize,
+    pub lowest_top: f64,
+    /// Housings too close to a concave fold even at the lowest top their module allows:
+    /// kept at `height`, they meet the neighbour's diffuser when folded.
+    pub unfit: usize,
+    /// Largest distance the plates were pulled back beyond the board's trims at a concave
+    /// fold, mm.
+    pub max_plate_pullback: f64,
     pub height: f64,
     pub strip: f64,
     pub clearance: f64,
@@ -240,7 +250,7 @@ pub fn build(
     for l in layouts {
         for r in &l.modules {
             housings.push(
-                housing::housing(module, r, l.face, opts.clearance, opts.wall)
+                housing::housing(module, r, l.face, opts.clearance, opts.wall, opts.height)
                     .ok_or_else(|| no_courtyard(module))?,
             );
         }
@@ -250,25 +260,70 @@ pub fn build(
             holes.push((l.face, housing::rect_corners(c, r.angle, half)));
         }
     }
-    let mut by_face: Vec<FaceShapes> = vec![FaceShapes::default(); mesh.faces.len()];
     for h in &housings {
         check_inside(sheet, h, opts)?;
+    }
+    let limits = concave::limits(mesh, sheet);
+    let tops = concave::tops(opts.height, opts.floor(module).map_err(Error::Options)?);
+    let fitted = concave::fit(&mut housings, &limits, &tops, board, opts.lid);
+    // the tops in use, the full height first
+    let used: Vec<f64> = (tops.iter().copied())
+        .filter(|&t| t == tops[0] || housings.iter().any(|h| h.top == t))
+        .collect();
+    let heights = Heights {
+        strip: opts.strip,
+        plate: opts.plate,
+        lid: opts.lid,
+        tops: used.clone(),
+    };
+    let mut by_face: Vec<FaceShapes> = vec![FaceShapes::default(); mesh.faces.len()];
+    // per face and housing: the room its cavity leaves to a concave fold's line at its top
+    let mut rooms: Vec<Vec<f64>> = vec![Vec::new(); mesh.faces.len()];
+    for h in &housings {
+        let k = used.iter().position(|&t| t == h.top).unwrap_or(0) as u16;
         by_face[h.face]
             .housings
-            .push((h.corners(0.0).map(snap), h.corners(h.wall).map(snap)));
+            .push((h.corners(0.0).map(snap), snapped(&h.ring), k));
+        let cavity = h.corners(0.0);
+        let room = (limits[h.face].iter())
+            .flat_map(|l| cavity.iter().map(move |&c| (l, c)))
+            .map(|(l, c)| l.inward.dot(c - l.at) - l.offset(board, h.top))
+            .fold(f64::INFINITY, f64::min);
+        // negative only for a housing kept unfit (counted as such, not as a thin wall)
+        rooms[h.face].push(if room < 0.0 { f64::INFINITY } else { room });
     }
     for (f, c) in &holes {
         by_face[*f].holes.push(c.map(snap));
     }
-    let heights = opts.heights();
+    // how much further than the board each plate stops short of its concave folds; a face
+    // with a housing kept unfit keeps the board's trims (its housing would lose its walls)
+    let mut back: Vec<Option<[f64; 3]>> = vec![None; mesh.faces.len()];
+    let mut max_pullback = 0.0f64;
+    for (f, lims) in limits.iter().enumerate() {
+        let t = sheet.face(f).trimmed;
+        if concave::fits(&t, lims, board, opts.plate) || fitted.unfit_faces.contains(&f) {
+            continue;
+        }
+        let mut b = [0.0; 3];
+        for l in lims {
+            let trim = l.inward.dot(t[l.edge] - l.at);
+            b[l.edge] = (l.offset(board, opts.plate) - trim).max(0.0);
+            max_pullback = max_pullback.max(b[l.edge]);
+        }
+        back[f] = Some(b);
+    }
+    let plates: Vec<Vec<DVec2>> = (0..mesh.faces.len())
+        .map(|f| pieces::plate_triangle(sheet.face(f).trimmed, back[f]).to_vec())
+        .collect();
     let parts: Vec<Result<TriMesh, String>> = sheet
         .patches
         .par_iter()
         .map(|p| {
-            let pcs = pieces::pieces(p, spec, &mesh.face_edges);
+            let pcs = pieces::pieces(p, spec, &mesh.face_edges, &back);
             let shapes = Shapes::new(&pcs, |f| by_face[f].clone());
             let ar = arrange::arrange(&shapes.rings())?;
             let cols = classify(&ar, &shapes);
+
             Ok(solid::extrude(&ar, &cols, &heights))
         })
         .collect();
@@ -292,8 +347,8 @@ pub fn build(
         mesh,
         sheet,
         &housings,
+        &plates,
         opts.plate,
-        opts.height,
         board,
         crate::foldback::tolerance(mesh),
     );
@@ -303,12 +358,16 @@ pub fn build(
         parts: sheet.patches.len(),
         housings: housings.len(),
         triangles: solid.triangles.len(),
-        thin_walls: thin_walls(sheet, &by_face, opts.min_wall),
+        thin_walls: thin_walls(sheet, &by_face, &rooms, opts.min_wall),
         volume_mm3: volume,
         print_minutes: volume / (line * layer * speed) / 60.0,
         max_strip_strain: max_strip_strain(mesh, sheet, spec, opts.strip),
         fold_collisions: folded.collisions,
         fold_worst_overlap: folded.worst_overlap,
+        lowered: fitted.lowered,
+        lowest_top: fitted.lowest,
+        unfit: fitted.unfit,
+        max_plate_pullback: max_pullback,
         height: opts.height,
         strip: opts.strip,
         clearance: opts.clearance,
@@ -376,16 +435,27 @@ fn check_inside(sheet: &Sheet, h: &Housing, opts: &DiffuserOptions) -> Result<()
     )))
 }
 
+/// A ring on the snapping grid, without repeated points.
+fn snapped(ring: &[DVec2]) -> Vec<DVec2> {
+    let mut out: Vec<DVec2> = ring.iter().map(|&p| snap(p)).collect();
+    out.dedup();
+    if out.len() > 1 && out.first() == out.last() {
+        out.pop();
+    }
+    out
+}
+
 /// Housings with a wall narrower than `min_wall` on some side: to another cavity or hole of
-/// the same face, or to the face's edge.
-fn thin_walls(sheet: &Sheet, by_face: &[FaceShapes], min_wall: f64) -> usize {
+/// the same face, to the face's edge, or to the line a concave fold clips it to (`rooms`,
+/// per face and housing).
+fn thin_walls(sheet: &Sheet, by_face: &[FaceShapes], rooms: &[Vec<f64>], min_wall: f64) -> usize {
     let mut n = 0;
     for (f, fs) in by_face.iter().enumerate() {
         if fs.housings.is_empty() {
             continue;
         }
         let t = sheet.face(f).trimmed;
-        for (i, (c, _)) in fs.housings.iter().enumerate() {
+        for (i, (c, _, _)) in fs.housings.iter().enumerate() {
             let to_edge = c
                 .iter()
                 .flat_map(|&q| {
@@ -395,12 +465,12 @@ fn thin_walls(sheet: &Sheet, by_face: &[FaceShapes], min_wall: f64) -> usize {
                 .fold(f64::INFINITY, f64::min);
             let to_other = (fs.housings.iter().enumerate())
                 .filter(|(j, _)| *j != i)
-                .map(|(_, (o, _))| o)
+                .map(|(_, (o, _, _))| o)
                 .chain(&fs.holes)
                 .map(|o| crate::geom::convex_distance(c, o))
                 .filter(|&d| d > 0.0)
                 .fold(f64::INFINITY, f64::min);
-            if to_edge.min(to_other) < min_wall {
+            if to_edge.min(to_other).min(rooms[f][i]) < min_wall {
                 n += 1;
             }
         }

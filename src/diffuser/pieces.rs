@@ -7,6 +7,11 @@
 //! A strip's corners lie on its faces' trimmed edges; they are inserted into those faces'
 //! outlines, so plate and strip share their common edge point for point (the solid built
 //! from them is then watertight along it).
+//!
+//! At a concave fold a plate is pulled back further than the board ([`super::concave`]):
+//! its edge there moves into the face by the extra distance, and a hinge's strip then
+//! reaches from the one plate's pulled-back edge to the other's (over the length both
+//! edges share, within the hinge's), so the strip still joins them.
 
 use glam::DVec2;
 
@@ -30,27 +35,88 @@ pub struct Piece {
     pub ring: Vec<DVec2>,
 }
 
-/// The corners of hinge `h`'s strip: parent side (`u = 0`) at `s = ∓L/2`, then child side.
-fn strip_corners(h: &crate::unfold::PlacedHinge, spec: &HingeSpec) -> [DVec2; 4] {
+/// The corners of hinge `h`'s strip: parent side (`u = 0`, or `-back[0]` where the parent's
+/// plate is pulled back that much) from `s = -L/2`, then the child side (`u = width +
+/// back[1]`); `plates` are the two plates' outlines (parent, child) and `edges` the local
+/// edges the hinge is on, which bound `s` when either plate was pulled back (`clamp`). None
+/// when the pulled-back edges no longer share a stretch.
+fn strip_corners(
+    h: &crate::unfold::PlacedHinge,
+    spec: &HingeSpec,
+    back: [f64; 2],
+    plates: [&[DVec2; 3]; 2],
+    edges: [usize; 2],
+    clamp: bool,
+) -> Option<[DVec2; 4]> {
     let a = h.length / 2.0;
     let w = spec.width(h.kind);
-    [
-        DVec2::new(0.0, -a),
-        DVec2::new(w, -a),
-        DVec2::new(w, a),
-        DVec2::new(0.0, a),
-    ]
-    .map(|q| snap(h.to_sheet(q)))
+    let (mut s0, mut s1) = (-a, a);
+    if clamp {
+        for (t, k) in plates.iter().zip(edges) {
+            let s = |p: DVec2| (p - h.origin).dot(h.along);
+            let (p, q) = (s(t[k]), s(t[(k + 1) % 3]));
+            s0 = s0.max(p.min(q));
+            s1 = s1.min(p.max(q));
+        }
+        if s1 <= s0 + 2.0 * super::GRID {
+            return None;
+        }
+    }
+    Some(
+        [
+            DVec2::new(-back[0], s0),
+            DVec2::new(w + back[1], s0),
+            DVec2::new(w + back[1], s1),
+            DVec2::new(-back[0], s1),
+        ]
+        .map(|q| snap(h.to_sheet(q))),
+    )
 }
 
-/// The plates and strips of one patch: faces in patch order, then the strips.
-pub fn pieces(patch: &Patch, spec: &HingeSpec, face_edges: &[[usize; 3]]) -> Vec<Piece> {
+/// A face's plate outline: its trimmed triangle, with edge `k` moved in by `back[k]` more
+/// (None: not moved; also when that would swallow the face).
+pub fn plate_triangle(trimmed: [DVec2; 3], back: Option<[f64; 3]>) -> [DVec2; 3] {
+    back.and_then(|b| crate::geom::offset_triangle(trimmed, b))
+        .unwrap_or(trimmed)
+}
+
+/// The plates and strips of one patch: faces in patch order, then the strips. `back[f]`:
+/// how much further than the board face `f`'s plate stops short of each of its edges.
+pub fn pieces(
+    patch: &Patch,
+    spec: &HingeSpec,
+    face_edges: &[[usize; 3]],
+    back: &[Option<[f64; 3]>],
+) -> Vec<Piece> {
     // points to insert per (face, local edge): (parameter along the edge, point)
     let mut extra: Vec<[Vec<(f64, DVec2)>; 3]> = vec![Default::default(); patch.faces.len()];
     let idx = |f: usize| patch.faces.iter().position(|p| p.face == f);
+    let plates: Vec<[DVec2; 3]> = (patch.faces.iter())
+        .map(|pl| plate_triangle(pl.trimmed, back[pl.face]))
+        .collect();
     let mut strips = Vec::new();
     for (hi, h) in patch.hinges.iter().enumerate() {
-        let c = strip_corners(h, spec);
+        let side = |f: usize| {
+            let k = face_edges[f].iter().position(|&e| e == h.edge)?;
+            let i = idx(f)?;
+            // the distance actually moved (an edge of a swallowed face is not)
+            let moved = if plates[i] == patch.faces[i].trimmed {
+                0.0
+            } else {
+                back[f].map_or(0.0, |b| b[k])
+            };
+            Some((i, k, moved))
+        };
+        let (Some((ip, kp, bp)), Some((ic, kc, bc))) = (side(h.parent), side(h.child)) else {
+            continue;
+        };
+        let clamp = [ip, ic]
+            .iter()
+            .any(|&i| plates[i] != patch.faces[i].trimmed);
+        let plates2 = [&plates[ip], &plates[ic]];
+        let Some(c) = strip_corners(h, spec, [bp, bc], plates2, [kp, kc], clamp) else {
+            continue;
+        };
         for (face, pts) in [(h.parent, [c[0], c[3]]), (h.child, [c[1], c[2]])] {
             let (Some(i), Some(k)) = (
                 idx(face),
@@ -58,7 +124,7 @@ pub fn pieces(patch: &Patch, spec: &HingeSpec, face_edges: &[[usize; 3]]) -> Vec
             ) else {
                 continue;
             };
-            let t = patch.faces[i].trimmed;
+            let t = plates[i];
             let (a, b) = (t[k], t[(k + 1) % 3]);
             for p in pts {
                 let s = (p - a).dot(b - a) / (b - a).length_squared();
@@ -74,13 +140,14 @@ pub fn pieces(patch: &Patch, spec: &HingeSpec, face_edges: &[[usize; 3]]) -> Vec
         .faces
         .iter()
         .zip(extra)
-        .map(|(pl, mut ex)| {
+        .zip(&plates)
+        .map(|((pl, mut ex), t)| {
             let mut ring = Vec::new();
             for (k, on_edge) in ex.iter_mut().enumerate() {
-                ring.push(snap(pl.trimmed[k]));
+                ring.push(snap(t[k]));
                 on_edge.sort_by(|x, y| x.0.total_cmp(&y.0));
                 for &(_, p) in on_edge.iter() {
-                    if ring.last() != Some(&p) && p != snap(pl.trimmed[(k + 1) % 3]) {
+                    if ring.last() != Some(&p) && p != snap(t[(k + 1) % 3]) {
                         ring.push(p);
                     }
                 }
@@ -115,7 +182,7 @@ mod tests {
         let (sheet, _) = unfold(&mesh, &UnfoldOptions::default()).unwrap();
         let spec = HingeSpec::default();
         let p = &sheet.patches[0];
-        let ps = pieces(p, &spec, &mesh.face_edges);
+        let ps = pieces(p, &spec, &mesh.face_edges, &vec![None; mesh.faces.len()]);
         assert_eq!(ps.len(), p.faces.len() + p.hinges.len());
         for pc in &ps {
             assert!(signed_area(&pc.ring) > 0.0, "{:?}", pc.kind);

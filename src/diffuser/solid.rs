@@ -11,7 +11,7 @@
 use glam::{DVec2, DVec3};
 
 use super::arrange::Arrangement;
-use super::columns::{Column, Heights};
+use super::columns::{Column, Heights, SAME};
 use crate::support::TriMesh;
 
 /// Builds the boundary of the columns `cols` (one per triangle of `ar`) between `levels`.
@@ -24,7 +24,7 @@ pub fn extrude(ar: &Arrangement, cols: &[Column], h: &Heights) -> TriMesh {
         .map(|&c| {
             let span = h.span(c);
             (0..slabs)
-                .map(|k| span.is_some_and(|(lo, hi)| lo <= z[k] && z[k + 1] <= hi))
+                .map(|k| span.is_some_and(|(lo, hi)| lo <= z[k] + SAME && z[k + 1] <= hi + SAME))
                 .collect()
         })
         .collect();
@@ -84,8 +84,8 @@ mod tests {
         Heights {
             strip: 0.4,
             plate: 0.6,
-            lid_bottom: 2.4,
-            top: 3.0,
+            lid: 0.6,
+            tops: vec![3.0],
         }
     }
 
@@ -102,9 +102,9 @@ mod tests {
             .map(|t| {
                 let c = (ar.points[t[0]] + ar.points[t[1]] + ar.points[t[2]]) / 3.0;
                 if crate::geom::in_convex(c, &inner) {
-                    Column::Lid
+                    Column::Lid(0)
                 } else {
-                    Column::Wall
+                    Column::Wall(0)
                 }
             })
             .collect();

@@ -191,7 +191,7 @@ fn thin_walls_count_close_neighbours() {
     let mid = (t[0] + t[1] + t[2]) / 3.0;
     let rect = |c: DVec2| {
         let h = housing::rect_corners(c, 0.0, DVec2::new(1.0, 1.0));
-        (h, housing::rect_corners(c, 0.0, DVec2::new(1.8, 1.8)))
+        (h, housing::rect_corners(c, 0.0, DVec2::new(1.8, 1.8)).to_vec(), 0)
     };
     let shapes = |gap: f64| {
         vec![FaceShapes {
@@ -203,6 +203,10 @@ fn thin_walls_count_close_neighbours() {
             holes: vec![],
         }]
     };
-    assert_eq!(thin_walls(&sheet, &shapes(0.3), 0.4), 2);
-    assert_eq!(thin_walls(&sheet, &shapes(1.0), 0.4), 0);
+    let far = vec![vec![f64::INFINITY; 3]];
+    assert_eq!(thin_walls(&sheet, &shapes(0.3), &far, 0.4), 2);
+    assert_eq!(thin_walls(&sheet, &shapes(1.0), &far, 0.4), 0);
+    // the lone one clipped 0.3 mm from its cavity by a concave fold's line
+    let clipped = vec![vec![f64::INFINITY, f64::INFINITY, 0.3]];
+    assert_eq!(thin_walls(&sheet, &shapes(1.0), &clipped, 0.4), 1);
 }
