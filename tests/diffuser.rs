@@ -2,9 +2,12 @@
 //! closed 2-manifold; one lidded housing over every LED module, centred on the parts it
 //! covers; nothing of the diffuser within the clearance of any part below the lids (and
 //! nothing at all over the connector); nothing higher than the strips outside the trimmed
-//! faces (no housing crosses a hinge line); the flat outline on the board's own trims.
-//! Run on the shipped example and on the paper's dome (81 faces, 2000+ LEDs), through the
-//! library, and on the example through the CLI (flags, report, errors, determinism).
+//! faces (no housing crosses a hinge line); the flat outline on the board's own trims;
+//! every lid high enough for its module's tallest part; at concave folds, everything above
+//! the strips on its face's side of the bisector plane, so that folded it closes.
+//! Run on the shipped example, the paper's dome (81 faces, 2000+ LEDs) and star (concave
+//! folds), through the library, and on the example through the CLI (flags, report, errors,
+//! determinism).
 
 mod common;
 
@@ -232,23 +235,59 @@ fn design(mesh: &Path, module: &str) -> (Design, Config) {
     (d, cfg)
 }
 
-/// Every property, on the STL bytes the CLI would write for design `d`.
-fn check(label: &str, d: &Design, cfg: &Config) {
+/// How far sheet point `p` of face `f` keeps from the bisector line of each concave fold of
+/// the face for material `z` above the board (negative: past it), mm; infinite without
+/// one. Folded, face A's material at distance x from the mesh edge and z above a board t
+/// thick stays on A's side of the plane bisecting the free angle π − θ when
+/// x ≥ (t + z)·tan(θ/2).
+fn bisector_room(d: &Design, board: f64, f: usize, p: DVec2, z: f64) -> f64 {
+    let u = d.sheet.face(f).untrimmed;
+    (0..3)
+        .filter_map(|k| {
+            let e = d.mesh.face_edges[f][k];
+            if d.mesh.edges[e].faces.1.is_none() || d.mesh.is_convex(e) {
+                return None;
+            }
+            let theta = d.mesh.bend_angle(e);
+            let (a, b) = (u[k], u[(k + 1) % 3]);
+            let x = (b - a).normalize().perp_dot(p - a);
+            Some(x - (board + z) * (theta / 2.0).tan())
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Whether face `f` has a concave fold with another face.
+fn has_concave(d: &Design, f: usize) -> bool {
+    d.mesh.face_edges[f].iter().any(|&e| {
+        d.mesh.edges[e].faces.1.is_some() && !d.mesh.is_convex(e) && d.mesh.bend_angle(e) > 1e-9
+    })
+}
+
+/// Every property, on the STL bytes the CLI would write for design `d`. Returns how many
+/// housings stand lower than the diffuser's height (read from the STL).
+fn check(label: &str, d: &Design, cfg: &Config) -> usize {
     let df = pipeline::build_diffuser(d, cfg).unwrap().unwrap();
     let bytes = pcbend::support::stl_bytes_titled(&df.mesh, "pcbend diffuser test").unwrap();
     let tris = read_stl(&bytes);
     let o: DiffuserOptions = cfg.diffuser_options;
-    let lid_bottom = o.height - o.lid;
+    let board = cfg.unfold.board_thickness;
 
     // closed, consistently oriented 2-manifold with positive volume, as written
     welded(&tris)
         .check_closed_manifold()
         .unwrap_or_else(|e| panic!("{label}: {e}"));
     assert_eq!(df.report.triangles, tris.len());
-    // both test meshes are convex where they fold: folded, nothing meets
+    // folded, nothing meets (convex folds open away; concave ones were given room)
     assert_eq!(df.report.fold_collisions, 0, "{label}: {:?}", df.report);
+    assert_eq!(df.report.unfit, 0, "{label}: {:?}", df.report);
 
     let module = pipeline::load_module(&cfg.module).unwrap();
+    // the lowest a lid may come: its underside over the module's tallest part (module data)
+    let tall = module
+        .parts
+        .iter()
+        .map(|p| p.height.as_ref().unwrap().mm)
+        .fold(0.0, f64::max);
     let mods = modules(d, &module);
     assert!(mods.len() > 5, "{label}: {} modules", mods.len());
     assert_eq!(
@@ -258,12 +297,32 @@ fn check(label: &str, d: &Design, cfg: &Config) {
     );
     let grid = Grid::new(tris);
 
-    // a lid and nothing else over every module's centre; the cavity's walls where the module
-    // data puts them, so the cavity is centred on the module's parts
-    let lid_only = |p: DVec2| {
+    // a lid and nothing else over every module's centre, at the full height or lower but
+    // clear of the tallest part; the cavity's walls where the module data puts them, so the
+    // cavity is centred on the module's parts
+    let top_at = |p: DVec2| -> Option<f64> {
         let c = grid.column(p);
-        c.len() == 1 && (c[0].0 - lid_bottom).abs() < 1e-4 && (c[0].1 - o.height).abs() < 1e-4
+        (c.len() == 1 && (c[0].1 - c[0].0 - o.lid).abs() < 1e-4).then_some(c[0].1)
     };
+    let tops: Vec<f64> = mods
+        .iter()
+        .map(|m| {
+            let t = top_at(m.centre).unwrap_or_else(|| {
+                panic!(
+                    "{label}: {} has no lidded cavity over it: {:?}",
+                    m.reference,
+                    grid.column(m.centre)
+                )
+            });
+            assert!(
+                t - o.lid >= tall - 1e-4 && t <= o.height + 1e-4,
+                "{label}: {} lid at {t} mm: its underside must clear the {tall} mm part",
+                m.reference
+            );
+            t
+        })
+        .collect();
+    let lowered = tops.iter().filter(|&&t| t < o.height - 1e-4).count();
     let in_other_cavity = |p: DVec2, me: usize| {
         mods.iter().enumerate().any(|(j, m)| {
             let q = rot(p - m.centre, -m.angle);
@@ -275,12 +334,8 @@ fn check(label: &str, d: &Design, cfg: &Config) {
     let (mut measured, mut sides) = (0, 0);
     let mut worst = 0.0f64;
     for (i, m) in mods.iter().enumerate() {
-        assert!(
-            lid_only(m.centre),
-            "{label}: {} has no lidded cavity over it: {:?}",
-            m.reference,
-            grid.column(m.centre)
-        );
+        let top = tops[i];
+        let lid_only = |p: DVec2| top_at(p).is_some_and(|t| (t - top).abs() < 1e-4);
         for axis in [DVec2::X, DVec2::Y] {
             let want = m.half.dot(axis) + o.clearance;
             // the edge of the lid-only region along ±axis, by bisection
@@ -298,10 +353,15 @@ fn check(label: &str, d: &Design, cfg: &Config) {
                         hi = mid
                     }
                 }
-                // past the edge stands the full-height wall
-                let c = grid.column(at(hi + 0.02));
+                // past the edge stands the wall (a neighbour's may be lower or higher), unless
+                // a concave fold's bisector clipped it there
+                let q = at(hi + 0.02);
+                let c = grid.column(q);
+                let clipped = (0..d.mesh.faces.len())
+                    .any(|f| bisector_room(d, board, f, q, top) < 0.05 && has_concave(d, f));
                 assert!(
-                    c.len() == 1 && c[0].0.abs() < 1e-4 && (c[0].1 - o.height).abs() < 1e-4,
+                    (c.len() == 1 && c[0].0.abs() < 1e-4 && c[0].1 - o.lid >= tall - 1e-4)
+                        || clipped,
                     "{label}: {} has no wall beside its cavity: {c:?}",
                     m.reference
                 );
@@ -332,19 +392,21 @@ fn check(label: &str, d: &Design, cfg: &Config) {
         "{label}: only {measured} of {sides} cavity widths measurable"
     );
     eprintln!(
-        "{label}: {} housings, {measured}/{sides} cavity widths measured, worst centre offset {worst:.4} mm",
+        "{label}: {} housings ({lowered} lowered), {measured}/{sides} cavity widths measured, worst centre offset {worst:.4} mm",
         mods.len()
     );
+    assert_eq!(df.report.lowered, lowered, "{label}");
 
     // clearance: below the lids nothing comes within the clearance of any part's courtyard;
     // over the connector nothing at all
     for f in &d.board.footprints {
         let r = courtyard(f, o.clearance - 0.002);
         let connector = f.reference.starts_with('J');
+        // up to the underside of the lid over the part (read back: its housing's own)
         let zc = if connector {
             f64::INFINITY
         } else {
-            lid_bottom - 1e-4
+            top_at(f.at).map_or(o.height, |t| t) - o.lid - 1e-4
         };
         let lo = r.iter().fold(DVec2::INFINITY, |a, p| a.min(*p));
         let hi = r.iter().fold(DVec2::NEG_INFINITY, |a, p| a.max(*p));
@@ -382,15 +444,44 @@ fn check(label: &str, d: &Design, cfg: &Config) {
         );
     }
 
+    // folded, it closes at concave folds: every vertex above the strips (which bend, and are
+    // not modelled) keeps its face's side of the bisector plane
+    let mut worst_room = f64::INFINITY;
+    for t in &grid.tris {
+        for v in t.iter().filter(|v| v.z > o.strip + 1e-4) {
+            let p = v.truncate();
+            if let Some(f) = (0..faces.len()).find(|&f| in_face(&faces[f], p)) {
+                let r = bisector_room(d, board, f, p, v.z);
+                worst_room = worst_room.min(r);
+                assert!(
+                    r > -1e-3,
+                    "{label}: material at {v} is {:.4} mm past face {f}'s bisector",
+                    -r
+                );
+            }
+        }
+    }
+    if worst_room.is_finite() {
+        eprintln!("{label}: closest to a concave fold's bisector: {worst_room:.4} mm");
+    }
+
     // the flat outline: the board's trimmed corners and hinge strip corners are corners of the
-    // part's bottom, and its bottom lies on faces and strips only
+    // part's bottom (where no concave fold pulled the plates back), and its bottom lies on
+    // faces and strips only
     let spec = &cfg.unfold.hinge;
     let mut strips = Vec::new();
+    let mut kept_corners: Vec<DVec2> = (0..faces.len())
+        .filter(|&f| !has_concave(d, f))
+        .flat_map(|f| faces[f])
+        .collect();
     for h in d.sheet.patches.iter().flat_map(|p| &p.hinges) {
         let (a, w) = (h.length / 2.0, spec.width(h.kind));
-        strips.push(
-            [(0.0, -a), (w, -a), (w, a), (0.0, a)].map(|(u, s)| h.to_sheet(DVec2::new(u, s))),
-        );
+        let s = [(0.0, -a), (w, -a), (w, a), (0.0, a)].map(|(u, s)| h.to_sheet(DVec2::new(u, s)));
+        if !has_concave(d, h.parent) && !has_concave(d, h.child) {
+            kept_corners.extend(s);
+        }
+        // a strip widened over pulled-back plates still lies on those faces
+        strips.push(s);
     }
     let bottom: Vec<DVec2> = grid
         .tris
@@ -400,11 +491,7 @@ fn check(label: &str, d: &Design, cfg: &Config) {
         .map(|v| v.truncate())
         .collect();
     let corner = |q: DVec2| bottom.iter().any(|p| (*p - q).length() < 2e-3);
-    for c in faces
-        .iter()
-        .flat_map(|f| f.iter())
-        .chain(strips.iter().flat_map(|s| s.iter()))
-    {
+    for c in &kept_corners {
         assert!(
             corner(*c),
             "{label}: no corner of the part at the board's corner {c}"
@@ -420,6 +507,7 @@ fn check(label: &str, d: &Design, cfg: &Config) {
             "{label}: the part's bottom reaches off the board's faces and hinges at {c}"
         );
     }
+    lowered
 }
 
 /// The example with the defaults, and with 1.5 mm walls: those reach past the trimmed edges
@@ -430,9 +518,28 @@ fn example_diffuser_reads_back_right() {
         &common::root().join("examples/icosahedron-35mm.off"),
         "small",
     );
-    check("example", &d, &cfg);
+    assert_eq!(check("example", &d, &cfg), 0, "convex: nothing lowered");
     cfg.diffuser_options.wall = 1.5;
     check("example, 1.5 mm walls", &d, &cfg);
+}
+
+/// The paper's star: 12 of its edges are 53° concave folds (9 hinged, 3 cut). Folded, the
+/// diffuser must close there: plates pulled back, housings near a fold lowered (read back
+/// from the STL: some are, and none below its module's tallest part plus the lid), and the
+/// fold test and the bisector read-back clean — for both modules and a taller diffuser.
+#[test]
+fn star_diffuser_folds_shut_at_concave_folds() {
+    let Some(path) = common::paper_mesh("star-024") else {
+        common::skip_no_mesh("star_diffuser_folds_shut_at_concave_folds", "star-024");
+        return;
+    };
+    for module in ["small", "big"] {
+        let (d, mut cfg) = design(&path, module);
+        let label = format!("star-024 {module}");
+        assert!(check(&label, &d, &cfg) > 0, "{label}: no housing lowered");
+        cfg.diffuser_options.height = 5.0;
+        assert!(check(&format!("{label}, 5 mm"), &d, &cfg) > 0);
+    }
 }
 
 #[test]
@@ -442,7 +549,7 @@ fn dome_diffuser_reads_back_right() {
         return;
     };
     let (d, cfg) = design(&path, "small");
-    check("dome-081", &d, &cfg);
+    assert_eq!(check("dome-081", &d, &cfg), 0, "convex: nothing lowered");
 }
 
 /// The CLI: the file and its report entry, the summary line, and the same bytes on one

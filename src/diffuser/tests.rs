@@ -191,7 +191,11 @@ fn thin_walls_count_close_neighbours() {
     let mid = (t[0] + t[1] + t[2]) / 3.0;
     let rect = |c: DVec2| {
         let h = housing::rect_corners(c, 0.0, DVec2::new(1.0, 1.0));
-        (h, housing::rect_corners(c, 0.0, DVec2::new(1.8, 1.8)).to_vec(), 0)
+        (
+            h,
+            housing::rect_corners(c, 0.0, DVec2::new(1.8, 1.8)).to_vec(),
+            0,
+        )
     };
     let shapes = |gap: f64| {
         vec![FaceShapes {
