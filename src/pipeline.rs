@@ -674,6 +674,12 @@ pub fn run(cfg: &Config) -> Result<Report, Error> {
                 df.report.fold_collisions, df.report.fold_worst_overlap
             ));
         }
+        if df.report.unfit > 0 {
+            rep.warnings.push(format!(
+                "diffuser: {} housings sit too close to a concave fold even with their lid lowered onto the module's tallest part: kept at full height, they will meet the neighbouring face's diffuser when folded",
+                df.report.unfit
+            ));
+        }
         rep.diffuser = Some(df.report.clone());
     }
 

@@ -242,6 +242,35 @@ pub fn fit(
     }
 }
 
+/// How much further than the board each face's plate must stop short of each of its edges
+/// (None: nowhere), and the most of that: the plate's top on the bisector line. A face with a
+/// housing kept unfit (`unfit_faces`) keeps the board's trims, since its housing would lose
+/// its walls past them.
+pub fn plate_back(
+    sheet: &Sheet,
+    limits: &[Vec<Limit>],
+    board: f64,
+    plate: f64,
+    unfit_faces: &[usize],
+) -> (Vec<Option<[f64; 3]>>, f64) {
+    let mut back = vec![None; limits.len()];
+    let mut most = 0.0f64;
+    for (f, lims) in limits.iter().enumerate() {
+        let t = sheet.face(f).trimmed;
+        if fits(&t, lims, board, plate) || unfit_faces.contains(&f) {
+            continue;
+        }
+        let mut b = [0.0; 3];
+        for l in lims {
+            let trim = l.inward.dot(t[l.edge] - l.at);
+            b[l.edge] = (l.offset(board, plate) - trim).max(0.0);
+            most = most.max(b[l.edge]);
+        }
+        back[f] = Some(b);
+    }
+    (back, most)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

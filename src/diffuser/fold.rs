@@ -168,12 +168,18 @@ pub fn check(
 mod tests {
     use super::*;
     use crate::testmesh;
-    use crate::unfold::{UnfoldOptions, unfold};
+    use crate::unfold::{Sheet, UnfoldOptions, unfold};
 
     /// Two 40 mm triangles on a common edge, folded `bend` degrees as a valley (concave seen
     /// from their normals' side) or a ridge; a housing on each face `d` mm from the hinge's
     /// trimmed edge.
     fn pair(bend: f64, valley: bool, d: f64, height: f64) -> FoldReport {
+        let (mesh, sheet, hs) = setup(bend, valley, d, height);
+        let plates: Vec<Vec<DVec2>> = (0..2).map(|f| sheet.face(f).trimmed.to_vec()).collect();
+        check(&mesh, &sheet, &hs, &plates, 0.6, 0.6, 1e-6)
+    }
+
+    fn setup(bend: f64, valley: bool, d: f64, height: f64) -> (Mesh, Sheet, Vec<Housing>) {
         let a = 40.0;
         let h = a * 3f64.sqrt() / 2.0;
         let (s, c) = bend.to_radians().sin_cos();
@@ -212,8 +218,54 @@ mod tests {
                 }
             })
             .collect();
-        let plates: Vec<Vec<DVec2>> = (0..2).map(|f| sheet.face(f).trimmed.to_vec()).collect();
-        check(&mesh, &sheet, &hs, &plates, 0.6, 0.6, 1e-6)
+        (mesh, sheet, hs)
+    }
+
+    /// A 90° valley with 5 mm housings 0.5 mm from the trimmed edges: they meet. Lowered to
+    /// the bisector ([`super::super::concave`]), nothing meets: the housings come
+    /// down a whole number of 0.2 mm layers, not below the floor, their rings clipped; a
+    /// floor above what the fold allows leaves them as they were, counted.
+    #[test]
+    fn lowered_to_the_bisector_nothing_meets() {
+        use super::super::{concave, pieces};
+        let (mesh, sheet, mut hs) = setup(90.0, true, 0.5, 5.0);
+        let trimmed: Vec<Vec<DVec2>> = (0..2).map(|f| sheet.face(f).trimmed.to_vec()).collect();
+        let before = check(&mesh, &sheet, &hs, &trimmed, 0.6, 0.6, 1e-6);
+        assert!(before.collisions > 0, "{before:?}");
+        let limits = concave::limits(&mesh, &sheet);
+        assert!(limits.iter().all(|l| l.len() == 1 && l[0].hinge));
+        let tops = concave::tops(5.0, 1.5);
+        let mut unfit = hs.clone();
+        let f = concave::fit(&mut unfit, &limits, &concave::tops(5.0, 4.9), 0.6, 0.6);
+        assert_eq!(
+            (f.unfit, f.lowered, f.unfit_faces.clone()),
+            (2, 0, vec![0, 1])
+        );
+        assert_eq!(unfit, hs);
+        let f = concave::fit(&mut hs, &limits, &tops, 0.6, 0.6);
+        assert_eq!((f.unfit, f.lowered), (0, 2), "{f:?}");
+        for h in &hs {
+            assert!(h.top < 5.0 && h.top >= 1.5, "{}", h.top);
+            let layers = (5.0 - h.top) / concave::STEP;
+            assert!((layers - layers.round()).abs() < 1e-6, "{}", h.top);
+            // the next layer up would not fit
+            assert!(!concave::fits(
+                &h.corners(0.0),
+                &limits[h.face],
+                0.6,
+                h.top + 0.2
+            ));
+            assert!(h.ring.len() >= 4);
+            assert!(concave::fits(&h.ring, &limits[h.face], 0.6, h.top - 1e-9));
+        }
+        let (back, most) = concave::plate_back(&sheet, &limits, 0.6, 0.6, &[]);
+        // the hinge's own offset already leaves the plates room here
+        assert_eq!((most, back.clone()), (0.0, vec![None, None]));
+        let plates: Vec<Vec<DVec2>> = (0..2)
+            .map(|f| pieces::plate_triangle(sheet.face(f).trimmed, back[f]).to_vec())
+            .collect();
+        let after = check(&mesh, &sheet, &hs, &plates, 0.6, 0.6, 1e-6);
+        assert_eq!(after.collisions, 0, "{after:?}");
     }
 
     /// In a 120° valley (60° between the faces' outsides) a point x mm from the fold line

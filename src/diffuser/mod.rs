@@ -295,23 +295,8 @@ pub fn build(
     for (f, c) in &holes {
         by_face[*f].holes.push(c.map(snap));
     }
-    // how much further than the board each plate stops short of its concave folds; a face
-    // with a housing kept unfit keeps the board's trims (its housing would lose its walls)
-    let mut back: Vec<Option<[f64; 3]>> = vec![None; mesh.faces.len()];
-    let mut max_pullback = 0.0f64;
-    for (f, lims) in limits.iter().enumerate() {
-        let t = sheet.face(f).trimmed;
-        if concave::fits(&t, lims, board, opts.plate) || fitted.unfit_faces.contains(&f) {
-            continue;
-        }
-        let mut b = [0.0; 3];
-        for l in lims {
-            let trim = l.inward.dot(t[l.edge] - l.at);
-            b[l.edge] = (l.offset(board, opts.plate) - trim).max(0.0);
-            max_pullback = max_pullback.max(b[l.edge]);
-        }
-        back[f] = Some(b);
-    }
+    let (back, max_pullback) =
+        concave::plate_back(sheet, &limits, board, opts.plate, &fitted.unfit_faces);
     let plates: Vec<Vec<DVec2>> = (0..mesh.faces.len())
         .map(|f| pieces::plate_triangle(sheet.face(f).trimmed, back[f]).to_vec())
         .collect();
