@@ -37,8 +37,11 @@
 //!   1.7 mm at most, module data) with an air gap that lets the light spread.
 //!
 //! Folded onto the mesh, the plates and housings of faces that share a vertex are tested
-//! against each other and against the boards ([`fold`]); overlaps (tall housings near a
-//! sharp concave fold) are counted and warned about. Not modelled: how the strip itself
+//! against each other and against the boards ([`fold`]); overlaps are counted and warned
+//! about. Near a concave fold the board's trims leave room for the board only: plates are
+//! pulled back and housings lowered (whole layers, down to the module's tallest part plus
+//! the lid) until everything stays on its side of the fold's bisector plane ([`concave`]);
+//! a housing that cannot is kept as it is and counted (`unfit`). Not modelled: how the strip itself
 //! bends. It folds like the board's hinge between the same lines; its outer fibre stretches
 //! by `strip · bend / (2 · hinge width)` if it bends into an even arc (reported as
 //! `max_strip_strain`, to compare with the filament's elongation at break).
