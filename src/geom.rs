@@ -142,6 +142,23 @@ impl Aabb {
     }
 }
 
+/// The part of the convex polygon `poly` where `side(p) >= 0` (Sutherland–Hodgman, one
+/// half-plane; `side` is an affine function of the point). Empty when nothing is left.
+pub fn clip_convex(poly: &[DVec2], side: impl Fn(DVec2) -> f64) -> Vec<DVec2> {
+    let mut out = Vec::with_capacity(poly.len() + 1);
+    for i in 0..poly.len() {
+        let (p, q) = (poly[i], poly[(i + 1) % poly.len()]);
+        let (sp, sq) = (side(p), side(q));
+        if sp >= 0.0 {
+            out.push(p);
+        }
+        if (sp >= 0.0) != (sq >= 0.0) {
+            out.push(p + (q - p) * (sp / (sp - sq)));
+        }
+    }
+    out
+}
+
 /// Intersection of the lines `p + t·d` and `q + s·e` (None when parallel).
 pub fn line_intersection(p: DVec2, d: DVec2, q: DVec2, e: DVec2) -> Option<DVec2> {
     let den = d.perp_dot(e);

@@ -108,11 +108,16 @@ pub fn split(board: &Board, sheet: &Sheet) -> Vec<PatchBoard> {
 
 /// The file of patch `k` (0-based) beside the combined board: `NAME-p{k+1}.kicad_pcb`.
 pub fn board_path(combined: &std::path::Path, k: usize) -> std::path::PathBuf {
+    sibling(combined, &format!("-p{}", k + 1))
+}
+
+/// A board file beside the combined `NAME.kicad_pcb`: `NAME{suffix}.kicad_pcb`.
+pub fn sibling(combined: &std::path::Path, suffix: &str) -> std::path::PathBuf {
     let stem = combined
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "board".into());
-    combined.with_file_name(format!("{stem}-p{}.kicad_pcb", k + 1))
+    combined.with_file_name(format!("{stem}{suffix}.kicad_pcb"))
 }
 
 #[cfg(test)]

@@ -404,9 +404,7 @@ pub fn check_options(cfg: &Config) -> Result<(), Error> {
             cfg.diffuser_options.validate(&m).map_err(Error::Options)?;
         }
     } else if cfg.diffuser.is_some() {
-        return Err(Error::Options(
-            "--diffuser houses the LED modules: it cannot go with --outline-only".into(),
-        ));
+        return Err(diffuser_without_modules());
     }
     if (cfg.drc || cfg.fab.is_some()) && crate::kicad::cli::find().is_none() {
         return Err(crate::kicad::cli::CliError::NotInstalled.into());
@@ -574,9 +572,7 @@ pub fn build_diffuser(
         return Ok(None);
     }
     let Some(c) = &d.circuit else {
-        return Err(Error::Options(
-            "--diffuser houses the LED modules: it cannot go with --outline-only".into(),
-        ));
+        return Err(diffuser_without_modules());
     };
     let connector = connector_module()?;
     crate::diffuser::build(
@@ -590,6 +586,11 @@ pub fn build_diffuser(
         cfg.unfold.board_thickness,
     )
     .map(Some)
+}
+
+/// `--diffuser` on a board without LED modules (`--outline-only`): nothing to house.
+fn diffuser_without_modules() -> Error {
+    Error::Options("--diffuser houses the LED modules: it cannot go with --outline-only".into())
 }
 
 /// The built-in connector module (one per patch, `J1`, `J2`, …).
@@ -737,38 +738,44 @@ pub fn run(cfg: &Config) -> Result<Report, Error> {
 
     if cfg.drc {
         let t = Instant::now();
-        let s = crate::kicad::cli::drc(&cfg.output)?;
-        for (pb, r) in d.patch_boards.iter().zip(&mut rep.patch_boards) {
-            r.drc = Some(crate::kicad::cli::drc(&crate::patches::board_path(
-                &cfg.output,
-                pb.patch,
-            ))?);
+        // in `written_boards` order: the combined board, the patch boards, the panel
+        let mut results = (written_boards(&d, cfg).iter())
+            .map(|w| crate::kicad::cli::drc(&w.path))
+            .collect::<Result<Vec<_>, _>>()?
+            .into_iter();
+        rep.drc = results.next();
+        for r in &mut rep.patch_boards {
+            r.drc = results.next();
         }
         if let Some(p) = &mut rep.panel {
-            p.drc = Some(crate::kicad::cli::drc(std::path::Path::new(&p.file))?);
+            p.drc = results.next();
         }
         rep.seconds.drc = t.elapsed().as_secs_f64();
-        rep.drc = Some(s);
     }
     if let Some(dir) = &cfg.fab {
         let t = Instant::now();
         let rules = &cfg.unfold.hinge.rules;
         let hint = crate::assembly::fold_order(&d.mesh, &d.sheet, support.as_ref());
-        let mut files = crate::fab::write_package(&cfg.output, &d.board, rules, &hint, dir)?;
-        // each patch's own package in a folder of its own (its Gerbers share the prefix)
-        for pb in &d.patch_boards {
-            let path = crate::patches::board_path(&cfg.output, pb.patch);
-            let sub = dir.join(&pb.board.name);
+        let panel_note = d
+            .panel
+            .as_ref()
+            .map(|p| crate::panel::order_note(p) + &hint);
+        let mut files = Vec::new();
+        for (i, w) in written_boards(&d, cfg).iter().enumerate() {
+            // the combined board's package in DIR, every other board's in a folder of its
+            // own (their Gerbers share the prefix)
+            let sub = if i == 0 {
+                dir.clone()
+            } else {
+                dir.join(&w.board.name)
+            };
+            let note = if w.panel { panel_note.as_deref() } else { None };
             files.extend(crate::fab::write_package(
-                &path, &pb.board, rules, &hint, &sub,
-            )?);
-        }
-        if let Some(p) = &d.panel {
-            let path = crate::panel::board_path(&cfg.output);
-            let note = crate::panel::order_note(p) + &hint;
-            let sub = dir.join(&p.board.name);
-            files.extend(crate::fab::write_package(
-                &path, &p.board, rules, &note, &sub,
+                &w.path,
+                w.board,
+                rules,
+                note.unwrap_or(&hint),
+                &sub,
             )?);
         }
         rep.outputs
@@ -805,6 +812,35 @@ pub fn run(cfg: &Config) -> Result<Report, Error> {
     Ok(rep)
 }
 
+/// A board a run writes and its file.
+struct WrittenBoard<'a> {
+    board: &'a Board,
+    path: PathBuf,
+    /// The fab panel (its order notes say so).
+    panel: bool,
+}
+
+/// Every board a run writes, in this order: the combined board, one per patch
+/// (`NAME-pK`), the panel (`NAME-panel`). Writing, DRC and the fab packages all go by it.
+fn written_boards<'a>(d: &'a Design, cfg: &Config) -> Vec<WrittenBoard<'a>> {
+    let mut out = vec![WrittenBoard {
+        board: &d.board,
+        path: cfg.output.clone(),
+        panel: false,
+    }];
+    out.extend(d.patch_boards.iter().map(|pb| WrittenBoard {
+        board: &pb.board,
+        path: crate::patches::board_path(&cfg.output, pb.patch),
+        panel: false,
+    }));
+    out.extend(d.panel.iter().map(|p| WrittenBoard {
+        board: &p.board,
+        path: crate::panel::board_path(&cfg.output),
+        panel: true,
+    }));
+    out
+}
+
 /// Every file a run writes besides the report and the fab package, in the order the report
 /// lists them: the footprint library (boards with parts), the board and its project, the
 /// support STL, the diffuser STL, the LED map, the debugging drawings. They are written together, all or
@@ -825,14 +861,8 @@ fn output_files(
             .unwrap_or(std::path::Path::new("."));
         files.extend(crate::kicad::footprint::library_files(dir));
     }
-    files.extend(crate::kicad::board_files(&d.board, &cfg.output)?);
-    for pb in &d.patch_boards {
-        let path = crate::patches::board_path(&cfg.output, pb.patch);
-        files.extend(crate::kicad::board_files(&pb.board, &path)?);
-    }
-    if let Some(p) = &d.panel {
-        let path = crate::panel::board_path(&cfg.output);
-        files.extend(crate::kicad::board_files(&p.board, &path)?);
+    for w in written_boards(d, cfg) {
+        files.extend(crate::kicad::board_files(w.board, &w.path)?);
     }
     if let (Some(path), Some(m)) = (&cfg.support, support) {
         let data = crate::support::stl_bytes(m, name).map_err(Error::Internal)?;

@@ -101,23 +101,10 @@ pub fn limits(mesh: &Mesh, sheet: &Sheet) -> Vec<Vec<Limit>> {
 /// The part of the convex counter-clockwise polygon `poly` that keeps every limit in `lims`
 /// for material `z` high (empty when nothing does).
 pub fn clip(poly: &[DVec2], lims: &[&Limit], board: f64, z: f64) -> Vec<DVec2> {
-    let mut out = poly.to_vec();
-    for l in lims {
+    lims.iter().fold(poly.to_vec(), |out, l| {
         let d = l.offset(board, z);
-        let side = |p: DVec2| l.inward.dot(p - l.at) - d;
-        let inp = std::mem::take(&mut out);
-        for i in 0..inp.len() {
-            let (p, q) = (inp[i], inp[(i + 1) % inp.len()]);
-            let (sp, sq) = (side(p), side(q));
-            if sp >= 0.0 {
-                out.push(p);
-            }
-            if (sp >= 0.0) != (sq >= 0.0) {
-                out.push(p + (q - p) * (sp / (sp - sq)));
-            }
-        }
-    }
-    out
+        crate::geom::clip_convex(&out, |p| l.inward.dot(p - l.at) - d)
+    })
 }
 
 /// Whether every corner of `poly` keeps every limit for material `z` high.

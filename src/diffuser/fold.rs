@@ -77,23 +77,10 @@ fn prism(
 
 /// `poly` (convex, counter-clockwise) clipped to the counter-clockwise triangle `t`.
 fn clip(poly: &[DVec2], t: &[DVec2; 3]) -> Vec<DVec2> {
-    let mut out = poly.to_vec();
-    for k in 0..3 {
+    (0..3).fold(poly.to_vec(), |out, k| {
         let (a, b) = (t[k], t[(k + 1) % 3]);
-        let side = |p: DVec2| (b - a).perp_dot(p - a);
-        let inp = std::mem::take(&mut out);
-        for i in 0..inp.len() {
-            let (p, q) = (inp[i], inp[(i + 1) % inp.len()]);
-            let (sp, sq) = (side(p), side(q));
-            if sp >= 0.0 {
-                out.push(p);
-            }
-            if (sp >= 0.0) != (sq >= 0.0) {
-                out.push(p + (q - p) * (sp / (sp - sq)));
-            }
-        }
-    }
-    out
+        crate::geom::clip_convex(&out, |p| (b - a).perp_dot(p - a))
+    })
 }
 
 /// Folds the plates (`plates`: each face's convex outline, `plate` thick) and housings (each

@@ -302,11 +302,7 @@ pub fn order_note(p: &Panel) -> String {
 
 /// The panel's file beside the combined board: `NAME-panel.kicad_pcb`.
 pub fn board_path(combined: &std::path::Path) -> std::path::PathBuf {
-    let stem = combined
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "board".into());
-    combined.with_file_name(format!("{stem}-panel.kicad_pcb"))
+    crate::patches::sibling(combined, "-panel")
 }
 
 #[cfg(test)]
