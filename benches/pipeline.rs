@@ -56,7 +56,10 @@ fn main() {
         cfg.unfold.heuristic = h;
         let load = time(20, || pcbend::mesh::load(&path, 1.0).unwrap());
         let mesh = pcbend::mesh::load(&path, 1.0).unwrap().mesh;
-        let unfold = time(10, || pcbend::unfold::unfold(&mesh, &cfg.unfold).unwrap());
+        let unfold = time(10, || {
+            pcbend::unfold::unfold(&mesh, &cfg.unfold, &pcbend::rules::DesignRules::default())
+                .unwrap()
+        });
         let d = design(mesh.clone(), "bench", &cfg).unwrap();
         let board = time(20, || build_board(&d.mesh, &d.sheet, "bench", &cfg.unfold));
         let text = time(20, || pcbend::kicad::write::board_text(&d.board));

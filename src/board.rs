@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 
 use glam::DVec2;
 
-use crate::path::Path;
+use crate::path::ArcPath;
 
 /// Free text on a user layer (board name, run facts): informational, never fabricated.
 #[derive(Clone, Debug, PartialEq)]
@@ -65,7 +65,7 @@ pub struct Track {
     pub layer: CopperLayer,
     pub width: f64,
     pub net: String,
-    pub path: Path,
+    pub path: ArcPath,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -98,7 +98,7 @@ pub struct ZoneFill {
 pub struct Board {
     pub name: String,
     /// Closed contours: each patch outline and every hinge slot.
-    pub edge_cuts: Vec<Path>,
+    pub edge_cuts: Vec<ArcPath>,
     pub notes: Vec<Note>,
     /// Bottom silkscreen labels (mirrored text): which LEDs each face carries, the board name.
     pub silk_bottom: Vec<Note>,

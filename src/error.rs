@@ -2,6 +2,7 @@
 
 use crate::kicad::cli::CliError;
 use crate::mesh::MeshError;
+use crate::rules::RulesError;
 use crate::support::SupportError;
 use crate::unfold::UnfoldError;
 
@@ -21,6 +22,8 @@ pub enum Error {
     Circuit(#[from] crate::circuit::solve::SolveError),
     #[error(transparent)]
     Panel(#[from] crate::panel::PanelError),
+    #[error(transparent)]
+    Rules(#[from] crate::rules::RulesError),
     #[error("the fold-back check failed: {0}")]
     FoldBack(String),
     #[error(
@@ -90,6 +93,8 @@ impl Error {
             Error::Support(_) => exit::INCOMPATIBLE,
             Error::Circuit(_) => exit::INCOMPATIBLE,
             Error::Panel(_) => exit::INCOMPATIBLE,
+            Error::Rules(RulesError::Read { .. } | RulesError::Parse { .. }) => exit::INPUT,
+            Error::Rules(_) => exit::USAGE,
             Error::Write(_) => exit::OUTPUT,
             Error::Kicad(_) => exit::KICAD,
             Error::FoldBack(_) => exit::INTERNAL,

@@ -14,7 +14,7 @@ use crate::mesh::Mesh;
 use crate::unfold::{Patch, PlacedHinge, Sheet};
 
 #[derive(Clone, Debug, Serialize, PartialEq)]
-pub struct FoldReport {
+pub struct FoldbackReport {
     pub faces: usize,
     pub hinges: usize,
     /// Largest distance between a folded vertex and its mesh vertex, mm.
@@ -69,7 +69,12 @@ pub fn tolerance(mesh: &Mesh) -> f64 {
 }
 
 /// Runs the check; `tol` is the allowed error in mm ([`tolerance`] of the mesh).
-pub fn check(mesh: &Mesh, sheet: &Sheet, spec: &HingeSpec, tol: f64) -> Result<FoldReport, String> {
+pub fn check(
+    mesh: &Mesh,
+    sheet: &Sheet,
+    spec: &HingeSpec,
+    tol: f64,
+) -> Result<FoldbackReport, String> {
     let nf = mesh.faces.len();
     let (untrimmed, max_len) = untrimmed_faces(mesh, sheet)?;
     if max_len > tol {
@@ -98,7 +103,7 @@ pub fn check(mesh: &Mesh, sheet: &Sheet, spec: &HingeSpec, tol: f64) -> Result<F
         return Err(format!("a folded vertex misses the mesh by {max_v:.3e} mm"));
     }
     let min_gap = min_gap(sheet, spec)?;
-    Ok(FoldReport {
+    Ok(FoldbackReport {
         faces: nf,
         hinges: fold.hinges,
         max_vertex_error: max_v,
@@ -320,7 +325,13 @@ mod tests {
     use crate::unfold::{UnfoldOptions, unfold};
 
     fn unfolded(mesh: &Mesh) -> Sheet {
-        unfold(mesh, &UnfoldOptions::default()).unwrap().0
+        unfold(
+            mesh,
+            &UnfoldOptions::default(),
+            &crate::rules::DesignRules::default(),
+        )
+        .unwrap()
+        .0
     }
 
     fn shift(sheet: &mut Sheet, f: usize, d: DVec2) {
@@ -353,7 +364,7 @@ mod tests {
                 .iter()
                 .flat_map(|p| &p.hinges)
                 .map(|h| spec.width(h.kind))
-                .fold(UnfoldOptions::default().mill, f64::min);
+                .fold(crate::rules::DesignRules::default().mill, f64::min);
             assert!(r.min_gap >= narrowest - 1e-9, "{} < {narrowest}", r.min_gap);
         }
     }

@@ -13,7 +13,7 @@ use serde::Serialize;
 
 use crate::board::CopperLayer;
 use crate::geom::convex_hull;
-use crate::path::Path;
+use crate::path::ArcPath;
 use crate::rules::DesignRules;
 
 /// Full hinges have two torsion tracks and bend further; half hinges use one track and
@@ -34,9 +34,6 @@ pub struct HingeSpec {
     pub inner: f64,
     /// Outer slot width `d_o`.
     pub outer: f64,
-    /// Copper to board edge inside the hinge, trace width and clearance: the board's rules
-    /// (the hinge copper's widths follow from them and the track width).
-    pub rules: DesignRules,
 }
 
 impl Default for HingeSpec {
@@ -45,7 +42,6 @@ impl Default for HingeSpec {
             track: 1.7,
             inner: 1.0,
             outer: 1.0,
-            rules: DesignRules::default(),
         }
     }
 }
@@ -78,7 +74,7 @@ pub struct HingeTrace {
     pub layer: CopperLayer,
     pub width: f64,
     pub end: End,
-    pub path: Path,
+    pub path: ArcPath,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize)]
@@ -133,11 +129,11 @@ impl HingeSpec {
 
     /// Edge.Cuts path at one hinge end, from the parent's trimmed edge (`u = 0`) to the
     /// child's (`u = width`), for a hinge of length `len`.
-    pub fn end_pattern(&self, k: HingeKind, len: f64, end: End) -> Path {
+    pub fn end_pattern(&self, k: HingeKind, len: f64, end: End) -> ArcPath {
         let a = len / 2.0;
         let (t, dor) = (self.track, self.outer);
         let lever = t + dor / 2.0; // centre of the outer slot's round end
-        let mut p = Path::new(DVec2::new(0.0, lever));
+        let mut p = ArcPath::new(DVec2::new(0.0, lever));
         // outer slot end (Ø d_o) around (d_o/2, lever)
         p.arc(
             DVec2::new(dor / 2.0, lever - dor / 2.0),
@@ -171,7 +167,7 @@ impl HingeSpec {
     }
 
     /// The closed inner slot (a hole in the board), counter-clockwise.
-    pub fn inner_slot(&self, k: HingeKind, len: f64) -> Path {
+    pub fn inner_slot(&self, k: HingeKind, len: f64) -> ArcPath {
         let a = len / 2.0;
         let (u0, u1, c) = match k {
             HingeKind::Full => {
@@ -189,7 +185,7 @@ impl HingeSpec {
         };
         let um = (u0 + u1) / 2.0;
         let r = self.inner / 2.0;
-        let mut p = Path::new(DVec2::new(u1, -c));
+        let mut p = ArcPath::new(DVec2::new(u1, -c));
         p.line(DVec2::new(u1, c));
         p.arc(DVec2::new(um, c + r), DVec2::new(u0, c));
         p.line(DVec2::new(u0, -c));
@@ -240,24 +236,42 @@ impl HingeSpec {
     }
 
     /// Width of the vcc track on F.Cu: the torsion track less the edge clearance each side.
-    pub fn vcc_width(&self) -> f64 {
-        self.track - 2.0 * self.rules.edge_clearance
+    pub fn vcc_width(&self, r: &DesignRules) -> f64 {
+        self.track - 2.0 * r.edge_clearance
     }
 
     /// Width of the gnd track on B.Cu, which shares the torsion track with one data trace.
-    pub fn gnd_width(&self) -> f64 {
-        let r = &self.rules;
+    pub fn gnd_width(&self, r: &DesignRules) -> f64 {
         self.track - (2.0 * r.edge_clearance + r.trace_width + r.clearance)
+    }
+
+    /// The hinge copper a rule set leaves must still be copper: the gnd track beside the data
+    /// trace at least a trace wide, the slots at least the mill.
+    pub fn check(&self, r: &DesignRules) -> Result<(), String> {
+        let gnd = self.gnd_width(r);
+        if gnd < r.trace_width {
+            return Err(format!(
+                "the {} mm hinge track leaves a {gnd:.2} mm gnd track beside the data trace \
+                 (edge clearance twice, trace width and clearance taken off): less than one trace width",
+                self.track
+            ));
+        }
+        if self.inner < r.mill || self.outer < r.mill {
+            return Err(format!(
+                "the hinge slots ({} / {} mm) are narrower than the {} mm mill",
+                self.inner, self.outer, r.mill
+            ));
+        }
+        Ok(())
     }
 
     /// Copper crossing the hinge: for each end, vcc (F.Cu, centred on the track), gnd and one
     /// data trace (B.Cu). Each trace starts `plane_inset` inside the parent face (data: on its
     /// trimmed edge) and ends the same way in the child.
-    pub fn copper(&self, k: HingeKind, len: f64) -> Vec<HingeTrace> {
+    pub fn copper(&self, r: &DesignRules, k: HingeKind, len: f64) -> Vec<HingeTrace> {
         let t = self.track;
-        let r = &self.rules;
-        let vcc_w = self.vcc_width();
-        let gnd_w = self.gnd_width();
+        let vcc_w = self.vcc_width(r);
+        let gnd_w = self.gnd_width(r);
         // fractional position across the track, measured from the inner-slot side
         let data_t = (t - (r.edge_clearance + r.trace_width / 2.0)) / t;
         let gnd_t = (r.edge_clearance + gnd_w / 2.0) / t;
@@ -289,14 +303,14 @@ impl HingeSpec {
 
     /// Centre line of a trace at fraction `frac` of the track (from the inner slot side),
     /// entering `inset` into both faces; the `+s` end.
-    fn trace_path(&self, k: HingeKind, len: f64, frac: f64, inset: f64) -> Path {
+    fn trace_path(&self, k: HingeKind, len: f64, frac: f64, inset: f64) -> ArcPath {
         let a = len / 2.0;
         let (t, dor) = (self.track, self.outer);
         let lever = t + dor / 2.0;
         let w = self.width(k);
         let r1 = dor / 2.0 + (1.0 - frac) * t; // around the outer slot end
         let s_lever = lever - r1; // where it crosses the lever
-        let mut p = Path::new(DVec2::new(-inset, s_lever));
+        let mut p = ArcPath::new(DVec2::new(-inset, s_lever));
         p.line(DVec2::new(dor / 2.0, s_lever));
         p.arc_around(DVec2::new(dor / 2.0, lever), std::f64::consts::FRAC_PI_2);
         match k {
@@ -381,21 +395,24 @@ mod tests {
     #[test]
     fn copper_keeps_edge_clearance_from_slots() {
         let h = HingeSpec::default();
-        for k in [HingeKind::Full, HingeKind::Half] {
+        for (r, k) in [DesignRules::jlcpcb(), DesignRules::pcbway()]
+            .into_iter()
+            .flat_map(|r| [(r, HingeKind::Full), (r, HingeKind::Half)])
+        {
             let len = 12.0;
             let slot = h.inner_slot(k, len).polyline(0.02);
             let ends: Vec<Vec<DVec2>> = [End::Minus, End::Plus]
                 .iter()
                 .map(|&e| h.end_pattern(k, len, e).polyline(0.02))
                 .collect();
-            for tr in h.copper(k, len) {
+            for tr in h.copper(&r, k, len) {
                 let pts = tr.path.polyline(0.02);
                 for &q in &pts {
                     for poly in std::iter::once(&slot).chain(ends.iter()) {
                         for w in poly.windows(2) {
                             let d = crate::geom::point_segment_distance(q, w[0], w[1]);
                             assert!(
-                                d >= tr.width / 2.0 + h.rules.edge_clearance - 1e-3,
+                                d >= tr.width / 2.0 + r.edge_clearance - 1e-3,
                                 "{k:?} {:?} at {q}: {d}",
                                 tr.net
                             );

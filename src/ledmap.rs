@@ -18,10 +18,10 @@
 
 use serde::{Deserialize, Serialize};
 
-pub mod assembly;
+pub mod object;
 pub mod ring;
 
-use crate::circuit::assemble::Led;
+use crate::circuit::Led;
 use crate::mesh::Mesh;
 use crate::unfold::Sheet;
 

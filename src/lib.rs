@@ -23,7 +23,6 @@
 //! strings them together for the CLI. `docs/ARCHITECTURE.md` has the same picture, the data
 //! between the stages, who owns what, and where to add an output or a module type.
 
-pub mod assembly;
 pub mod board;
 pub mod circuit;
 pub mod diffuser;
@@ -32,6 +31,7 @@ pub(crate) mod fab;
 pub mod fill;
 pub mod foldback;
 pub mod geom;
+pub mod guide;
 pub mod hinge;
 pub mod kicad;
 pub mod ledmap;

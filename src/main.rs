@@ -37,7 +37,7 @@ enum Command {
     Light(Box<pcbend::light::LightArgs>),
     // `pcbend assemble MAP --copies N --axis A -o ASSEMBLY.json`: N rotated copies of a tile as
     // one object for `pcbend light`
-    Assemble(pcbend::light::assemble::AssembleArgs),
+    Assemble(pcbend::light::tile::AssembleArgs),
 }
 
 /// The main command: `pcbend MESH -o BOARD ...`.
@@ -69,6 +69,11 @@ struct BoardArgs {
     /// with mouse bites, tooling holes, fiducials), checked by --drc.
     #[arg(long)]
     panel: bool,
+    /// Design rules of the fab: `jlcpcb` (0.3 mm copper to edge), `pcbway` (the paper's
+    /// 0.25 mm), or a JSON file giving every field of the built-in sets (docs/rules.md).
+    /// Every stage, the board and its .kicad_pro follow them.
+    #[arg(long, value_name = "SET|FILE.json", default_value = "jlcpcb")]
+    rules: String,
     /// Fabrication erosion of cut and boundary edges, mm.
     #[arg(long, default_value_t = UnfoldOptions::default().fab_margin, allow_negative_numbers = true)]
     fab_margin: f64,
@@ -143,7 +148,7 @@ fn main() -> ExitCode {
     };
     let code = match cli.command {
         Some(Command::Light(args)) => pcbend::light::run_args(&args),
-        Some(Command::Assemble(args)) => pcbend::light::assemble::run_args(&args),
+        Some(Command::Assemble(args)) => pcbend::light::tile::run_args(&args),
         None => make_board(cli.board),
     };
     ExitCode::from(code.clamp(0, 255) as u8)
@@ -153,6 +158,14 @@ fn main() -> ExitCode {
 fn make_board(cli: BoardArgs) -> i32 {
     let mesh = cli.mesh.clone().unwrap_or_default(); // required by clap without a subcommand
     let mut cfg = Config::new(mesh, cli.output.clone());
+    cfg.rules = match pcbend::rules::DesignRules::from_arg(&cli.rules) {
+        Ok(r) => r,
+        Err(e) => {
+            let e = pcbend::Error::from(e);
+            eprintln!("pcbend: error: {e}");
+            return e.exit_code();
+        }
+    };
     cfg.scale = cli.scale;
     cfg.auto_scale = cli.auto_scale;
     cfg.unfold.heuristic = cli.heuristic;

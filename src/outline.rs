@@ -5,21 +5,21 @@
 use glam::DVec2;
 
 use crate::hinge::{End, HingeSpec};
-use crate::path::Path;
+use crate::path::ArcPath;
 use crate::unfold::{Patch, PlacedHinge};
 
 /// Contours of one patch: `outer` is counter-clockwise, `holes` are the inner slots.
 #[derive(Clone, Debug, Default)]
 pub struct Outline {
-    pub outer: Path,
-    pub holes: Vec<Path>,
+    pub outer: ArcPath,
+    pub holes: Vec<ArcPath>,
 }
 
-fn map(h: &PlacedHinge, p: &Path) -> Path {
+fn map(h: &PlacedHinge, p: &ArcPath) -> ArcPath {
     p.map(|q| h.to_sheet(q))
 }
 
-fn append(dst: &mut Path, src: &Path) {
+fn append(dst: &mut ArcPath, src: &ArcPath) {
     // `src.start` equals `dst.last()` by construction (same computation); bridge tiny gaps
     if (src.start - dst.last()).length() > 1e-9 {
         dst.steps.push(crate::path::Step {
@@ -30,7 +30,7 @@ fn append(dst: &mut Path, src: &Path) {
     dst.steps.extend(src.steps.iter().copied());
 }
 
-fn line(dst: &mut Path, to: DVec2) {
+fn line(dst: &mut ArcPath, to: DVec2) {
     if (to - dst.last()).length() > 1e-9 {
         dst.steps.push(crate::path::Step { mid: None, end: to });
     }
@@ -51,7 +51,7 @@ impl Ctx<'_> {
         self.face_edges[f].iter().position(|&x| x == e).unwrap_or(0)
     }
 
-    fn walk(&self, f: usize, entry: Option<usize>, out: &mut Path) {
+    fn walk(&self, f: usize, entry: Option<usize>, out: &mut ArcPath) {
         let pl = &self.patch.faces[self.idx[&f]];
         let t = pl.trimmed;
         let seq: Vec<usize> = match entry {
@@ -108,7 +108,7 @@ pub fn patch_outline(patch: &Patch, spec: &HingeSpec, face_edges: &[[usize; 3]])
         face_edges,
     };
     let root = &patch.faces[0];
-    let mut outer = Path::new(root.trimmed[0]);
+    let mut outer = ArcPath::new(root.trimmed[0]);
     ctx.walk(root.face, None, &mut outer);
     // close exactly on the start point
     if let Some(last) = outer.steps.last_mut()
@@ -131,7 +131,7 @@ pub const MIN_STEP: f64 = 0.005;
 
 /// Removes steps shorter than [`MIN_STEP`] by moving the previous step's end onto theirs,
 /// keeping the contour closed and connected.
-pub fn simplify(p: &mut Path) {
+pub fn simplify(p: &mut ArcPath) {
     let mut out: Vec<crate::path::Step> = Vec::with_capacity(p.steps.len());
     let mut prev = p.start;
     for st in &p.steps {
@@ -161,7 +161,12 @@ mod tests {
     use glam::DVec3;
 
     fn outlines(mesh: &crate::mesh::Mesh) -> (crate::unfold::Sheet, Vec<Outline>) {
-        let (sheet, _) = unfold(mesh, &UnfoldOptions::default()).unwrap();
+        let (sheet, _) = unfold(
+            mesh,
+            &UnfoldOptions::default(),
+            &crate::rules::DesignRules::default(),
+        )
+        .unwrap();
         let spec = HingeSpec::default();
         let o = sheet
             .patches
@@ -172,7 +177,7 @@ mod tests {
     }
 
     /// Closed polyline of a contour, without its repeated closing point.
-    fn ring(p: &Path) -> Vec<DVec2> {
+    fn ring(p: &ArcPath) -> Vec<DVec2> {
         assert_eq!(p.last(), p.start, "contour closes exactly on its start");
         let mut pts = p.polyline(0.1);
         pts.pop();

@@ -132,7 +132,8 @@ mod tests {
     fn every_item_goes_to_the_patch_it_lies_in() {
         let mesh = testmesh::twice(testmesh::regular_tetrahedron_table(40.0), 100.0);
         let opts = UnfoldOptions::default();
-        let (sheet, _) = unfold(&mesh, &opts).expect("unfolds");
+        let (sheet, _) =
+            unfold(&mesh, &opts, &crate::rules::DesignRules::default()).expect("unfolds");
         let mut board = crate::pipeline::build_board(&mesh, &sheet, "t", &opts);
         for (k, p) in sheet.patches.iter().enumerate() {
             let c = p.corners().iter().copied().sum::<DVec2>() / p.corners().len() as f64;
@@ -155,6 +156,18 @@ mod tests {
             let ob = p.board.bbox();
             assert!(ob.min.x >= bb.min.x - 1.0 && ob.max.x <= bb.max.x + 1.0);
         }
-        assert!(split(&board, &unfold(&testmesh::cube(40.0), &opts).unwrap().0).is_empty());
+        assert!(
+            split(
+                &board,
+                &unfold(
+                    &testmesh::cube(40.0),
+                    &opts,
+                    &crate::rules::DesignRules::default()
+                )
+                .unwrap()
+                .0
+            )
+            .is_empty()
+        );
     }
 }

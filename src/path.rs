@@ -15,14 +15,14 @@ pub struct Step {
 
 /// A path of lines and arcs (hinge-local or sheet coordinates).
 #[derive(Clone, Debug, PartialEq, Default)]
-pub struct Path {
+pub struct ArcPath {
     pub start: DVec2,
     pub steps: Vec<Step>,
 }
 
-impl Path {
-    pub fn new(start: DVec2) -> Path {
-        Path {
+impl ArcPath {
+    pub fn new(start: DVec2) -> ArcPath {
+        ArcPath {
             start,
             steps: Vec::new(),
         }
@@ -48,8 +48,8 @@ impl Path {
         let end = centre + rotate(p, sweep);
         self.arc(mid, end);
     }
-    pub fn map(&self, f: impl Fn(DVec2) -> DVec2) -> Path {
-        Path {
+    pub fn map(&self, f: impl Fn(DVec2) -> DVec2) -> ArcPath {
+        ArcPath {
             start: f(self.start),
             steps: self
                 .steps
@@ -61,12 +61,12 @@ impl Path {
                 .collect(),
         }
     }
-    pub fn reversed(&self) -> Path {
+    pub fn reversed(&self) -> ArcPath {
         let mut pts: Vec<(DVec2, Option<DVec2>)> = vec![(self.start, None)];
         for s in &self.steps {
             pts.push((s.end, s.mid));
         }
-        let mut out = Path::new(pts.last().unwrap().0);
+        let mut out = ArcPath::new(pts.last().unwrap().0);
         for i in (1..pts.len()).rev() {
             out.steps.push(Step {
                 mid: pts[i].1,

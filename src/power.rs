@@ -26,8 +26,9 @@ use serde::Serialize;
 
 use glam::DVec2;
 
-use crate::circuit::assemble::Led;
+use crate::circuit::Led;
 use crate::hinge::{HingeNet, HingeSpec};
+use crate::rules::DesignRules;
 use crate::unfold::Sheet;
 
 /// Copper resistivity at 20 °C, Ω·m (PHYSICAL-FACTS: copper and current).
@@ -97,11 +98,11 @@ struct Node {
 pub fn analyse(
     sheet: &Sheet,
     spec: &HingeSpec,
+    rules: &DesignRules,
     leds: &[Led],
     connectors: &[DVec2],
     parts: &PartRatings,
 ) -> PowerReport {
-    let rules = &spec.rules;
     // Ω per square (the copper thickness is in mm)
     let rho_s = COPPER_RESISTIVITY / (rules.copper_thickness * 1e-3);
     let nf = sheet.face_at.len();
@@ -121,7 +122,7 @@ pub fn analyse(
     // per rail, the resistance of one hinge: its two tracks (one per end) in parallel
     let hinge_r = |kind, len| {
         let mut g = [0.0f64; 2];
-        for t in spec.copper(kind, len) {
+        for t in spec.copper(rules, kind, len) {
             let rail = match t.net {
                 HingeNet::Vcc => 0,
                 HingeNet::Gnd => 1,
@@ -133,8 +134,8 @@ pub fn analyse(
         }
         g.map(|g| if g > 0.0 { 1.0 / g } else { f64::INFINITY })
     };
-    let vcc_track = ipc2221_external(spec.vcc_width(), rules.copper_thickness, TRACK_RISE_C);
-    let gnd_track = ipc2221_external(spec.gnd_width(), rules.copper_thickness, TRACK_RISE_C);
+    let vcc_track = ipc2221_external(spec.vcc_width(rules), rules.copper_thickness, TRACK_RISE_C);
+    let gnd_track = ipc2221_external(spec.gnd_width(rules), rules.copper_thickness, TRACK_RISE_C);
     let mut full = 0.0;
     let mut worst_hinge = 0.0f64;
     // the tightest (allowed / actual) ratio at full white, and what sets it
@@ -142,7 +143,7 @@ pub fn analyse(
     let mut worst_drop = 0.0f64;
     for (pi, p) in sheet.patches.iter().enumerate() {
         // subtree currents, deepest faces first
-        let mut order: Vec<&crate::unfold::Placed> = p.faces.iter().collect();
+        let mut order: Vec<&crate::unfold::PlacedFace> = p.faces.iter().collect();
         order.sort_by_key(|f| std::cmp::Reverse(f.depth));
         for f in &order {
             node[f.face].sub += node[f.face].own;

@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 
-use crate::foldback::FoldReport;
+use crate::foldback::FoldbackReport;
 use crate::kicad::cli::DrcSummary;
 use crate::unfold::UnfoldStats;
 
@@ -77,6 +77,8 @@ pub struct Report {
     pub patches: usize,
     pub hinges: Hinges,
     pub heuristic: String,
+    /// The design rules every stage used (`--rules`).
+    pub rules: crate::rules::DesignRules,
     /// Uniform scale applied to the input (the --scale value times any --auto-scale factor).
     pub scale: f64,
     pub auto_scale: Option<f64>,
@@ -85,7 +87,7 @@ pub struct Report {
     pub shrunk_edges: usize,
     pub max_shrink_mm: f64,
     pub unfold: UnfoldStats,
-    pub foldback: Option<FoldReport>,
+    pub foldback: Option<FoldbackReport>,
     /// The power budget: full white, the limit and what sets it, drop, fps.
     pub power: Option<crate::power::PowerReport>,
     /// The folded boards as slabs of the board's thickness: none collide.

@@ -1,17 +1,27 @@
 //! The design rules and the board's physical stack: one owner for every clearance, width and
 //! thickness the placer, router, hinge builder, KiCad writer and fab notes use.
 //!
-//! The defaults are the paper's rules (reference-facts §11): 0.2 mm traces and clearance,
-//! 0.8/0.4 mm vias, a 1.0 mm mill, on 0.6 mm FR4 with 1 oz copper — checked against the
-//! fabs' published capabilities ([`FAB_CHECKS`]). Where a fab asks for more than the paper,
-//! the rule follows the fab: copper to a routed edge is 0.3 mm, not the paper's 0.25 mm,
-//! because JLCPCB routes to ±0.2 mm and asks for "at least a 0.3 mm safety margin between any
-//! copper and a milled edge" (jlcpcb.com/blog/how-to-avoid-damaged-traces-and-pads).
+//! A run has exactly one [`DesignRules`] value (`--rules`, [`DesignRules::from_arg`]): the
+//! unfolder, placer, router, ground verifier, hinge copper, fill, board writer, `.kicad_pro`,
+//! panel and fab notes all read that one value, so changing a rule changes every stage.
+//!
+//! The default set, [`DesignRules::jlcpcb`], is the paper's rules (reference-facts §11):
+//! 0.2 mm traces and clearance, 0.8/0.4 mm vias, a 1.0 mm mill, on 0.6 mm FR4 with 1 oz
+//! copper — checked against the fabs' published capabilities ([`FAB_CHECKS`]). Where a fab
+//! asks for more than the paper, the rule follows the fab: copper to a routed edge is 0.3 mm,
+//! not the paper's 0.25 mm, because JLCPCB routes to ±0.2 mm and asks for "at least a 0.3 mm
+//! safety margin between any copper and a milled edge"
+//! (jlcpcb.com/blog/how-to-avoid-damaged-traces-and-pads). [`DesignRules::pcbway`] is the
+//! paper's own set as its boards were ordered from PCBWay (0.25 mm copper to edge).
 
-use serde::Serialize;
+use std::path::Path;
 
-/// Clearances and widths the copper is laid out and checked with (mm).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+use serde::{Deserialize, Serialize};
+
+/// Clearances and widths the copper is laid out and checked with (mm). A `--rules FILE.json`
+/// gives every field by these names (no field may be left out, none added).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct DesignRules {
     /// Width of data traces and module tracks.
     pub trace_width: f64,
@@ -35,10 +45,47 @@ pub struct DesignRules {
     /// How far a polygon standing in for an arc or circle may stray from it (KiCad's
     /// `max_error`): pour clearances are built with the error outside the true shape.
     pub max_error: f64,
+    /// How far a routed edge may come out of place (± mm, the fab's CNC routing tolerance):
+    /// cut edges at concave folds and panel tabs allow for it.
+    pub outline_tolerance: f64,
+}
+
+/// The built-in sets `--rules` names, in the order `--help` lists them.
+pub const BUILTIN: [&str; 2] = ["jlcpcb", "pcbway"];
+
+/// Why a `--rules` value could not be used.
+#[derive(Debug, thiserror::Error)]
+pub enum RulesError {
+    #[error("--rules {0}: not a built-in set (jlcpcb, pcbway) and not a .json file")]
+    Unknown(String),
+    #[error("--rules {path}: cannot read it: {source}")]
+    Read {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("--rules {path}: {source}")]
+    Parse {
+        path: String,
+        source: serde_json::Error,
+    },
+    #[error("design rule {name} = {value} mm: {why}")]
+    Invalid {
+        name: &'static str,
+        value: f64,
+        why: String,
+    },
 }
 
 impl Default for DesignRules {
     fn default() -> Self {
+        Self::jlcpcb()
+    }
+}
+
+impl DesignRules {
+    /// JLCPCB's set, the default: the paper's rules with copper 0.3 mm from every routed
+    /// edge (JLCPCB's safety margin, see the module doc).
+    pub fn jlcpcb() -> Self {
         DesignRules {
             trace_width: 0.2,
             clearance: 0.2,
@@ -50,14 +97,85 @@ impl Default for DesignRules {
             copper_thickness: 0.035,
             zone_min_thickness: 0.2,
             max_error: 0.005,
+            // jlcpcb.com/capabilities/pcb-capabilities: "±0.2mm for CNC routing"
+            outline_tolerance: 0.2,
         }
     }
-}
 
-impl DesignRules {
-    /// The paper's rules (the defaults).
-    pub fn paper() -> Self {
-        Self::default()
+    /// PCBWay's set: the paper's rules exactly as its boards were ordered there
+    /// (reference-facts §11: 0.25 mm copper to slot and board edge, which gives the paper's
+    /// 1.2 mm vcc and 0.8 mm gnd hinge tracks). PCBWay publishes 0.1 mm minimum trace and
+    /// spacing, 0.6 mm boards and ±0.2 mm CNC routing (pcbway.com PCB capabilities).
+    pub fn pcbway() -> Self {
+        DesignRules {
+            edge_clearance: 0.25,
+            ..Self::jlcpcb()
+        }
+    }
+
+    /// The set a `--rules` value names: a built-in set, or a JSON file of every field.
+    pub fn from_arg(arg: &str) -> Result<Self, RulesError> {
+        let r = match arg {
+            "jlcpcb" => Self::jlcpcb(),
+            "pcbway" => Self::pcbway(),
+            _ if arg.ends_with(".json") => Self::load(Path::new(arg))?,
+            _ => return Err(RulesError::Unknown(arg.to_string())),
+        };
+        r.validate()?;
+        Ok(r)
+    }
+
+    fn load(path: &Path) -> Result<Self, RulesError> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| RulesError::Read {
+            path: name.clone(),
+            source,
+        })?;
+        serde_json::from_str(&text).map_err(|source| RulesError::Parse { path: name, source })
+    }
+
+    /// Checks that every figure is one a board can be made with: none below the fabs'
+    /// published minimums ([`FAB_CHECKS`]), a via's drill inside its pad. The upper bounds
+    /// only catch values in the wrong unit (mil or µm for mm). Whether the hinge's shared
+    /// track still holds gnd and data is the hinge's check ([`crate::hinge::HingeSpec::check`]).
+    pub fn validate(&self) -> Result<(), RulesError> {
+        let bad = |name: &'static str, value: f64, why: &str| RulesError::Invalid {
+            name,
+            value,
+            why: why.to_string(),
+        };
+        let fields = [
+            ("trace_width", self.trace_width, 0.1, 2.0),
+            ("clearance", self.clearance, 0.1, 2.0),
+            ("edge_clearance", self.edge_clearance, 0.2, 2.0),
+            ("via_diameter", self.via_diameter, 0.3, 3.0),
+            ("via_drill", self.via_drill, 0.15, 2.0),
+            ("mill", self.mill, 0.8, 3.0),
+            ("board_thickness", self.board_thickness, 0.2, 3.2),
+            ("copper_thickness", self.copper_thickness, 0.012, 0.21),
+            ("zone_min_thickness", self.zone_min_thickness, 0.1, 2.0),
+            ("max_error", self.max_error, 0.001, 0.1),
+            ("outline_tolerance", self.outline_tolerance, 0.0, 1.0),
+        ];
+        for (name, v, lo, hi) in fields {
+            if !(v.is_finite() && v >= lo && v <= hi) {
+                return Err(bad(
+                    name,
+                    v,
+                    &format!(
+                        "must lie in {lo}..={hi} mm (the lower end is the fabs' published minimum, see rules::FAB_CHECKS)"
+                    ),
+                ));
+            }
+        }
+        if self.via_drill >= self.via_diameter {
+            return Err(bad(
+                "via_drill",
+                self.via_drill,
+                "must be smaller than via_diameter",
+            ));
+        }
+        Ok(())
     }
 
     /// How far a trace's centre line stays inside a board edge: edge clearance plus half
@@ -162,66 +280,161 @@ pub const FAB_CHECKS: [FabCheck; 7] = [
     },
 ];
 
-/// Routed-outline tolerance both fabs publish for CNC routing (± mm): JLCPCB
-/// (jlcpcb.com/capabilities/pcb-capabilities, "±0.2mm for CNC routing") and PCBWay (same
-/// figure on its capabilities table).
-pub const OUTLINE_TOLERANCE: f64 = 0.2;
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// The rules meet every published fab minimum they correspond to.
-    #[test]
-    fn rules_meet_the_fabs_minimums() {
-        let r = DesignRules::default();
-        for c in FAB_CHECKS {
-            let ours = if c.item.contains("track") {
-                r.trace_width.min(r.clearance)
-            } else if c.item.contains("edge") {
-                r.edge_clearance
-            } else if c.item.contains("slot") {
-                r.mill
-            } else if c.item.contains("via") {
-                r.via_drill
-            } else {
-                panic!("unmatched fab check {}", c.item)
-            };
-            assert!(
-                ours >= c.minimum,
-                "{} {}: {ours} < {}",
-                c.fab,
-                c.item,
-                c.minimum
-            );
+    /// A set that differs from both built-ins in every field that reaches the copper.
+    fn custom() -> DesignRules {
+        DesignRules {
+            clearance: 0.25,
+            edge_clearance: 0.35,
+            trace_width: 0.22,
+            via_diameter: 0.9,
+            via_drill: 0.45,
+            ..DesignRules::jlcpcb()
         }
     }
 
-    /// The generated `.kicad_pro` carries the same rules the layout used.
+    /// Both built-in sets meet every published fab minimum they correspond to.
+    #[test]
+    fn rules_meet_the_fabs_minimums() {
+        for r in [DesignRules::jlcpcb(), DesignRules::pcbway()] {
+            r.validate().unwrap();
+            for c in FAB_CHECKS {
+                let ours = if c.item.contains("track") {
+                    r.trace_width.min(r.clearance)
+                } else if c.item.contains("edge") {
+                    r.edge_clearance
+                } else if c.item.contains("slot") {
+                    r.mill
+                } else if c.item.contains("via") {
+                    r.via_drill
+                } else {
+                    panic!("unmatched fab check {}", c.item)
+                };
+                if c.fab == "JLCPCB"
+                    && c.item.contains("safety margin")
+                    && r == DesignRules::pcbway()
+                {
+                    continue; // JLCPCB's own margin; the PCBWay set is the paper's 0.25 mm
+                }
+                assert!(
+                    ours >= c.minimum,
+                    "{} {}: {ours} < {}",
+                    c.fab,
+                    c.item,
+                    c.minimum
+                );
+            }
+        }
+    }
+
+    /// The PCBWay set is the paper's: its hinge copper is the paper's 1.2 mm vcc and 0.8 mm
+    /// gnd tracks (reference-facts §11).
+    #[test]
+    fn pcbway_set_gives_the_papers_hinge_tracks() {
+        let h = crate::hinge::HingeSpec::default();
+        let r = DesignRules::pcbway();
+        assert!((h.vcc_width(&r) - 1.2).abs() < 1e-9);
+        assert!((h.gnd_width(&r) - 0.8).abs() < 1e-9);
+        h.check(&r).unwrap();
+    }
+
+    /// `--rules` names a built-in set or a JSON file of every field; anything else, a file
+    /// missing a field or naming an unknown one, or a value off the fabs' limits is refused
+    /// with the field named.
+    #[test]
+    fn rules_argument_reads_sets_and_files() {
+        assert_eq!(
+            DesignRules::from_arg("jlcpcb").unwrap(),
+            DesignRules::default()
+        );
+        assert_eq!(
+            DesignRules::from_arg("pcbway").unwrap().edge_clearance,
+            0.25
+        );
+        assert!(matches!(
+            DesignRules::from_arg("oshpark"),
+            Err(RulesError::Unknown(_))
+        ));
+        let dir = std::env::temp_dir().join(format!("pcbend-rules-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("r.json");
+        std::fs::write(&file, serde_json::to_string(&custom()).unwrap()).unwrap();
+        assert_eq!(
+            DesignRules::from_arg(file.to_str().unwrap()).unwrap(),
+            custom()
+        );
+        let mut v = serde_json::to_value(custom()).unwrap();
+        v.as_object_mut().unwrap().remove("mill");
+        std::fs::write(&file, v.to_string()).unwrap();
+        let e = DesignRules::from_arg(file.to_str().unwrap()).unwrap_err();
+        assert!(e.to_string().contains("mill"), "{e}");
+        let mut v = serde_json::to_value(custom()).unwrap();
+        v["clearence"] = 0.2.into();
+        std::fs::write(&file, v.to_string()).unwrap();
+        assert!(matches!(
+            DesignRules::from_arg(file.to_str().unwrap()),
+            Err(RulesError::Parse { .. })
+        ));
+        let thin = DesignRules {
+            clearance: 0.05,
+            ..custom()
+        };
+        std::fs::write(&file, serde_json::to_string(&thin).unwrap()).unwrap();
+        let e = DesignRules::from_arg(file.to_str().unwrap()).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                RulesError::Invalid {
+                    name: "clearance",
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        let missing = dir.join("none.json");
+        assert!(matches!(
+            DesignRules::from_arg(missing.to_str().unwrap()),
+            Err(RulesError::Read { .. })
+        ));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    /// The written `.kicad_pro` carries the rules the layout used, for every set.
     #[test]
     fn kicad_project_agrees_with_the_rules() {
-        let r = DesignRules::default();
-        let pro: serde_json::Value =
-            serde_json::from_str(include_str!("../templates/board.kicad_pro")).unwrap();
-        let rules = &pro["board"]["design_settings"]["rules"];
-        let class = &pro["net_settings"]["classes"][0];
-        let f = |v: &serde_json::Value| v.as_f64().unwrap();
-        assert_eq!(f(&rules["min_clearance"]), r.clearance);
-        assert_eq!(f(&rules["min_track_width"]), r.trace_width);
-        assert_eq!(f(&rules["min_copper_edge_clearance"]), r.edge_clearance);
-        assert_eq!(f(&rules["min_via_diameter"]), r.via_diameter);
-        assert_eq!(f(&rules["min_through_hole_diameter"]), r.via_drill);
-        assert_eq!(f(&rules["max_error"]), r.max_error);
-        assert_eq!(
-            f(&rules["min_via_annular_width"]),
-            (r.via_diameter - r.via_drill) / 2.0
-        );
-        assert_eq!(f(&class["clearance"]), r.clearance);
-        assert_eq!(f(&class["track_width"]), r.trace_width);
-        assert_eq!(f(&class["via_diameter"]), r.via_diameter);
-        assert_eq!(f(&class["via_drill"]), r.via_drill);
-        let vias = &pro["board"]["design_settings"]["via_dimensions"][1];
-        assert_eq!(f(&vias["diameter"]), r.via_diameter);
-        assert_eq!(f(&vias["drill"]), r.via_drill);
+        let h = crate::hinge::HingeSpec::default();
+        for r in [DesignRules::jlcpcb(), DesignRules::pcbway(), custom()] {
+            let text = crate::kicad::write::project_text("b.kicad_pcb", &r, &h);
+            let pro: serde_json::Value = serde_json::from_str(&text).unwrap();
+            assert_eq!(pro["meta"]["filename"], "b.kicad_pro");
+            let rules = &pro["board"]["design_settings"]["rules"];
+            let class = &pro["net_settings"]["classes"][0];
+            let f = |v: &serde_json::Value| v.as_f64().unwrap();
+            let near = |a: f64, b: f64| assert!((a - b).abs() < 1e-9, "{a} != {b}");
+            near(f(&rules["min_clearance"]), r.clearance);
+            near(f(&rules["min_track_width"]), r.trace_width);
+            near(f(&rules["min_copper_edge_clearance"]), r.edge_clearance);
+            near(f(&rules["min_via_diameter"]), r.via_diameter);
+            near(f(&rules["min_through_hole_diameter"]), r.via_drill);
+            near(f(&rules["max_error"]), r.max_error);
+            near(
+                f(&rules["min_via_annular_width"]),
+                (r.via_diameter - r.via_drill) / 2.0,
+            );
+            near(f(&class["clearance"]), r.clearance);
+            near(f(&class["track_width"]), r.trace_width);
+            near(f(&class["via_diameter"]), r.via_diameter);
+            near(f(&class["via_drill"]), r.via_drill);
+            let vias = &pro["board"]["design_settings"]["via_dimensions"][1];
+            near(f(&vias["diameter"]), r.via_diameter);
+            near(f(&vias["drill"]), r.via_drill);
+            let widths = &pro["board"]["design_settings"]["track_widths"];
+            near(f(&widths[1]), r.trace_width);
+            near(f(&widths[2]), h.gnd_width(&r));
+            near(f(&widths[3]), h.vcc_width(&r));
+        }
     }
 }

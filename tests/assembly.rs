@@ -10,7 +10,7 @@ use std::time::Duration;
 
 use common::{paper_mesh, read, root, run, run_ok, scratch, skip_no_mesh};
 use glam::DVec3;
-use pcbend::ledmap::assembly::{AssemblyFile, Rigid, SEAM_TOLERANCE_MM};
+use pcbend::ledmap::object::{AssemblyFile, Rigid3, SEAM_TOLERANCE_MM};
 use pcbend::ledmap::ring::boundary_loops;
 use pcbend::light::{Geodesic, LedMap, Shader, output};
 
@@ -466,7 +466,7 @@ fn the_paper_torus_from_four_sqtorus_tiles() {
     // the boundary loops of copy k and copy k+1 coincide: each of the tile's two end rings,
     // moved by copy k+1's transform, lies on the other ring moved by copy k's
     let file = AssemblyFile::parse(&String::from_utf8(read(&asm)).unwrap()).unwrap();
-    let at: Vec<Rigid> = file
+    let at: Vec<Rigid3> = file
         .parts
         .iter()
         .map(|p| p.transform.rigid().unwrap())
@@ -477,7 +477,7 @@ fn the_paper_torus_from_four_sqtorus_tiles() {
         2,
         "a quarter torus is open at its two end rings"
     );
-    let ring = |l: &[usize], r: &Rigid| -> Vec<DVec3> {
+    let ring = |l: &[usize], r: &Rigid3| -> Vec<DVec3> {
         l.iter()
             .map(|&v| r.point(DVec3::from(tile.mesh.vertices[v])))
             .collect()

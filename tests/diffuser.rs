@@ -270,7 +270,7 @@ fn check(label: &str, d: &Design, cfg: &Config) -> usize {
     let bytes = pcbend::support::stl_bytes_titled(&df.mesh, "pcbend diffuser test").unwrap();
     let tris = read_stl(&bytes);
     let o: DiffuserOptions = cfg.diffuser_options;
-    let board = cfg.unfold.board_thickness;
+    let board = cfg.rules.board_thickness;
 
     // closed, consistently oriented 2-manifold with positive volume, as written
     welded(&tris)

@@ -19,14 +19,14 @@ fn check(mesh: pcbend::mesh::Mesh, label: &str, h: Heuristic) {
         pcbend::foldback::tolerance(&d.mesh),
     )
     .unwrap_or_else(|e| panic!("{label} {h:?}: {e}"));
-    assert!(f.min_gap >= cfg.unfold.mill - 1e-9, "{label}: {f:?}");
+    assert!(f.min_gap >= cfg.rules.mill - 1e-9, "{label}: {f:?}");
     let u = &cfg.unfold;
     let slabs = pcbend::slabs::check(
         &d.mesh,
         &d.sheet,
-        u.board_thickness,
+        cfg.rules.board_thickness,
         u.fab_margin,
-        u.outline_tolerance,
+        cfg.rules.outline_tolerance,
         pcbend::foldback::tolerance(&d.mesh),
     )
     .unwrap_or_else(|e| panic!("{label} {h:?}: {e}"));
@@ -95,7 +95,7 @@ fn concave_cut_edges_are_pulled_back_for_the_board_thickness() {
     let mut cfg = Config::new("gen.off".into(), "gen.kicad_pcb".into());
     cfg.auto_scale = true;
     cfg.unfold.heuristic = Heuristic::Perimeter;
-    let t = cfg.unfold.board_thickness;
+    let t = cfg.rules.board_thickness;
     let d = design(mesh(), "star", &cfg).unwrap();
     let ok = pcbend::slabs::check(
         &d.mesh,
@@ -108,8 +108,8 @@ fn concave_cut_edges_are_pulled_back_for_the_board_thickness() {
     .unwrap();
     assert!(ok.max_extra_pullback > 0.05, "{ok:?}");
     // as the paper's sheet model would cut it: zero thickness, no tolerance
-    cfg.unfold.board_thickness = 0.0;
-    cfg.unfold.outline_tolerance = 0.0;
+    cfg.rules.board_thickness = 0.0;
+    cfg.rules.outline_tolerance = 0.0;
     // (and no shrink fix, which would otherwise trim this edge for a flat clearance)
     cfg.unfold.max_shrink = 0.0;
     let thin = design(mesh(), "star", &cfg).unwrap();

@@ -13,7 +13,7 @@ use std::collections::BTreeMap;
 use common::board::{Parsed, drc, read_board};
 use common::sx::{Sx, parse};
 use glam::DVec2;
-use pcbend::rules::{DesignRules, OUTLINE_TOLERANCE};
+use pcbend::rules::DesignRules;
 
 fn xy(s: &Sx) -> DVec2 {
     DVec2::new(s.atom(1).parse().unwrap(), s.atom(2).parse().unwrap())
@@ -297,7 +297,7 @@ fn check(mesh: &str, max: &str, patches: usize, test: &str, fab: bool) {
         for c in &cs {
             let d = ring_dist(b, c);
             assert!(
-                d >= rh + OUTLINE_TOLERANCE - 1e-6,
+                d >= rh + DesignRules::default().outline_tolerance - 1e-6,
                 "bite {b} is {d:.3} mm from a cut"
             );
         }

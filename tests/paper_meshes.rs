@@ -74,7 +74,7 @@ fn unfolds_like_the_paper_and_folds_back() {
             "{}: {f:?}",
             c.name
         );
-        assert!(f.min_gap >= cfg.unfold.mill - 1e-9, "{}: {f:?}", c.name);
+        assert!(f.min_gap >= cfg.rules.mill - 1e-9, "{}: {f:?}", c.name);
     }
 }
 

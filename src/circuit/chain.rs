@@ -8,6 +8,7 @@
 use glam::DVec2;
 
 use crate::hinge::{End, HingeKind, HingeNet, HingeSpec};
+use crate::rules::DesignRules;
 use crate::unfold::{Patch, PlacedHinge, Sheet};
 
 /// Inset of data I/O points from the trimmed edge (narrow side; the wide half-hinge side's
@@ -63,9 +64,9 @@ pub struct FaceTask {
     pub connector: bool,
 }
 
-fn hinge_side_points(spec: &HingeSpec, h: &PlacedHinge) -> HingeSides {
+fn hinge_side_points(spec: &HingeSpec, rules: &DesignRules, h: &PlacedHinge) -> HingeSides {
     let mut s = HingeSides::default();
-    for t in spec.copper(h.kind, h.length) {
+    for t in spec.copper(rules, h.kind, h.length) {
         let first = h.to_sheet(t.path.start);
         let last = h.to_sheet(t.path.last());
         match (t.net, t.end) {
@@ -107,19 +108,30 @@ fn inset_triangle(t: [DVec2; 3], off: [f64; 3]) -> Option<[DVec2; 3]> {
 }
 
 /// Builds the task of every face, patch by patch (faces in the sheet's DFS order).
-pub fn plan(sheet: &Sheet, spec: &HingeSpec, face_edges: &[[usize; 3]]) -> Vec<FaceTask> {
+pub fn plan(
+    sheet: &Sheet,
+    spec: &HingeSpec,
+    rules: &DesignRules,
+    face_edges: &[[usize; 3]],
+) -> Vec<FaceTask> {
     let mut out = Vec::new();
     for (pi, p) in sheet.patches.iter().enumerate() {
-        out.extend(plan_patch(pi, p, spec, face_edges));
+        out.extend(plan_patch(pi, p, spec, rules, face_edges));
     }
     out
 }
 
-fn plan_patch(pi: usize, p: &Patch, spec: &HingeSpec, face_edges: &[[usize; 3]]) -> Vec<FaceTask> {
+fn plan_patch(
+    pi: usize,
+    p: &Patch,
+    spec: &HingeSpec,
+    rules: &DesignRules,
+    face_edges: &[[usize; 3]],
+) -> Vec<FaceTask> {
     let sides: Vec<HingeSides> = p
         .hinges
         .iter()
-        .map(|h| hinge_side_points(spec, h))
+        .map(|h| hinge_side_points(spec, rules, h))
         .collect();
     let mut tasks = Vec::new();
     for f in &p.faces {
@@ -138,7 +150,7 @@ fn plan_patch(pi: usize, p: &Patch, spec: &HingeSpec, face_edges: &[[usize; 3]])
             at: edge_pt + inward(k) * depth,
             edge: Some(edge_pt),
         };
-        let gnd_r = spec.gnd_width() / 2.0;
+        let gnd_r = spec.gnd_width(rules) / 2.0;
         // both ends of a hinge's gnd trace: anchors the plane must reach, copper data avoids
         let add_gnd = |gnd: &mut Vec<DVec2>,
                        obstacles: &mut Vec<(DVec2, f64)>,
@@ -146,7 +158,7 @@ fn plan_patch(pi: usize, p: &Patch, spec: &HingeSpec, face_edges: &[[usize; 3]])
                        edges: &[DVec2; 2],
                        inward: DVec2| {
             for i in 0..2 {
-                gnd.push(ends[i] + inward * spec.rules.gnd_anchor_depth());
+                gnd.push(ends[i] + inward * rules.gnd_anchor_depth());
                 obstacles.push((ends[i], gnd_r));
                 obstacles.push((edges[i], gnd_r));
             }
@@ -236,8 +248,18 @@ mod tests {
     use crate::unfold::{UnfoldOptions, unfold};
 
     fn tasks_of(mesh: &crate::mesh::Mesh) -> (Sheet, Vec<FaceTask>) {
-        let (sheet, _) = unfold(mesh, &UnfoldOptions::default()).unwrap();
-        let tasks = plan(&sheet, &HingeSpec::default(), &mesh.face_edges);
+        let (sheet, _) = unfold(
+            mesh,
+            &UnfoldOptions::default(),
+            &crate::rules::DesignRules::default(),
+        )
+        .unwrap();
+        let tasks = plan(
+            &sheet,
+            &HingeSpec::default(),
+            &crate::rules::DesignRules::default(),
+            &mesh.face_edges,
+        );
         (sheet, tasks)
     }
 

@@ -60,7 +60,7 @@ use serde::{Deserialize, Serialize};
 use crate::board::{BomData, CopperLayer, PlacedFootprint, Track, Via};
 use crate::geom::rotate as rot;
 use crate::kicad::footprint;
-use crate::path::{Path as TrackPath, Step};
+use crate::path::{ArcPath, Step};
 use crate::rules::DesignRules;
 
 /// Net roles inside a module.
@@ -621,7 +621,7 @@ impl Module {
             .tracks
             .iter()
             .map(|t| {
-                let mut path = TrackPath::new(at(t.points[0]));
+                let mut path = ArcPath::new(at(t.points[0]));
                 for p in &t.points[1..] {
                     path.steps.push(Step {
                         mid: None,
@@ -1010,7 +1010,7 @@ mod tests {
             ),
         ];
         for (net, pts) in chain {
-            let mut path = TrackPath::new(pts[0]);
+            let mut path = ArcPath::new(pts[0]);
             for p in &pts[1..] {
                 path.steps.push(Step { mid: None, end: *p });
             }

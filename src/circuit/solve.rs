@@ -22,8 +22,6 @@ pub struct SolveOptions {
     /// Skip ordering, routing and verification (quick look at densities).
     pub place_only: bool,
     pub grow: f64,
-    /// Trace width and the clearances the router and the ground verifier work to.
-    pub rules: DesignRules,
 }
 
 impl Default for SolveOptions {
@@ -34,7 +32,6 @@ impl Default for SolveOptions {
             tries_per_count: 3,
             place_only: false,
             grow: 0.2,
-            rules: DesignRules::default(),
         }
     }
 }
@@ -158,15 +155,17 @@ fn inside_face(links: &[Vec<DVec2>], face: &[DVec2; 3], inset: f64) -> bool {
 pub const CONNECTOR_STUB: f64 = 2.2;
 
 /// Solve one face: place, route (both connector turns), verify; on failure place again with a
-/// new seed, dropping a module after `tries_per_count` failures at one count.
+/// new seed, dropping a module after `tries_per_count` failures at one count. Trace width
+/// and the clearances the router and the ground verifier work to are the run's `rules`.
 pub fn layout_face(
     task: &FaceTask,
     module: &Module,
     connector: &Module,
     opts: &SolveOptions,
+    rules: &DesignRules,
 ) -> Result<FaceLayout, SolveError> {
     let ctx = Ctx {
-        rules: opts.rules,
+        rules: *rules,
         via_radius: module.via[0] / 2.0,
         connector,
     };

@@ -8,7 +8,7 @@
 use glam::DVec2;
 
 use super::arrange::Group;
-use super::pieces::{Piece, PieceKind};
+use super::pieces::{DiffuserPiece, PieceKind};
 use crate::geom::{Aabb, in_convex, in_polygon};
 
 /// The material over one region, bottom (the board's top) to top.
@@ -37,7 +37,7 @@ pub struct FaceShapes {
 
 /// Everything the classification looks at in one patch.
 pub struct Shapes<'a> {
-    pub pieces: &'a [Piece],
+    pub pieces: &'a [DiffuserPiece],
     boxes: Vec<Aabb>,
     /// Per piece: the face's shapes (faces only).
     faces: Vec<Option<FaceShapes>>,
@@ -45,7 +45,10 @@ pub struct Shapes<'a> {
 
 impl<'a> Shapes<'a> {
     /// `face_shapes(f)` gives the housings and holes of mesh face `f`.
-    pub fn new(pieces: &'a [Piece], mut face_shapes: impl FnMut(usize) -> FaceShapes) -> Self {
+    pub fn new(
+        pieces: &'a [DiffuserPiece],
+        mut face_shapes: impl FnMut(usize) -> FaceShapes,
+    ) -> Self {
         Shapes {
             boxes: pieces.iter().map(|p| Aabb::of(&p.ring)).collect(),
             faces: pieces
@@ -161,7 +164,7 @@ mod tests {
     /// points in each region, and none outside.
     #[test]
     fn regions_get_their_columns() {
-        let face = Piece {
+        let face = DiffuserPiece {
             kind: PieceKind::Face(7),
             ring: vec![
                 DVec2::new(0.0, 0.0),
@@ -170,7 +173,7 @@ mod tests {
                 DVec2::new(0.0, 10.0),
             ],
         };
-        let strip = Piece {
+        let strip = DiffuserPiece {
             kind: PieceKind::Strip(0),
             ring: vec![
                 DVec2::new(10.0, 2.0),

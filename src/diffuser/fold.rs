@@ -17,7 +17,7 @@ use crate::unfold::Sheet;
 
 /// What the fold test found.
 #[derive(Clone, Debug, Default, Serialize, PartialEq)]
-pub struct FoldReport {
+pub struct DiffuserFoldReport {
     /// Face pairs tested.
     pub pairs: usize,
     /// Pairs of pieces (plate, housing or board) of different faces that overlap, folded.
@@ -28,7 +28,7 @@ pub struct FoldReport {
 }
 
 /// A rigid piece folded onto the mesh, for the separating-axis test.
-struct Piece {
+struct FoldedPiece {
     verts: Vec<DVec3>,
     edges: Vec<DVec3>,
     normals: Vec<DVec3>,
@@ -47,7 +47,7 @@ fn prism(
     z0: f64,
     z1: f64,
     board: bool,
-) -> Piece {
+) -> FoldedPiece {
     let n = mesh.face_normal(f);
     let at = |p: DVec2, z: f64| sheet.to_mesh(mesh, f, p) + n * z;
     let low: Vec<DVec3> = ring.iter().map(|&p| at(p, z0)).collect();
@@ -65,7 +65,7 @@ fn prism(
         .iter()
         .map(|v| (*v - centre).length())
         .fold(0.0, f64::max);
-    Piece {
+    FoldedPiece {
         verts,
         edges,
         normals,
@@ -94,8 +94,8 @@ pub fn check(
     plate: f64,
     board: f64,
     tol: f64,
-) -> FoldReport {
-    let mut pieces: Vec<Vec<Piece>> = (0..mesh.faces.len())
+) -> DiffuserFoldReport {
+    let mut pieces: Vec<Vec<FoldedPiece>> = (0..mesh.faces.len())
         .map(|f| {
             let t = sheet.face(f).trimmed;
             let mut v = vec![prism(mesh, sheet, f, &t, 0.0, board, true)];
@@ -122,9 +122,9 @@ pub fn check(
         }
     }
     let pairs = vertex_sharing_pairs(mesh);
-    let mut rep = FoldReport {
+    let mut rep = DiffuserFoldReport {
         pairs: pairs.len(),
-        ..FoldReport::default()
+        ..DiffuserFoldReport::default()
     };
     for &(a, b) in &pairs {
         for pa in &pieces[a] {
@@ -160,7 +160,7 @@ mod tests {
     /// Two 40 mm triangles on a common edge, folded `bend` degrees as a valley (concave seen
     /// from their normals' side) or a ridge; a housing on each face `d` mm from the hinge's
     /// trimmed edge.
-    fn pair(bend: f64, valley: bool, d: f64, height: f64) -> FoldReport {
+    fn pair(bend: f64, valley: bool, d: f64, height: f64) -> DiffuserFoldReport {
         let (mesh, sheet, hs) = setup(bend, valley, d, height);
         let plates: Vec<Vec<DVec2>> = (0..2).map(|f| sheet.face(f).trimmed.to_vec()).collect();
         check(&mesh, &sheet, &hs, &plates, 0.6, 0.6, 1e-6)
@@ -179,7 +179,12 @@ mod tests {
             DVec3::new(a / 2.0, -h * c, z * h * s),
         ];
         let mesh = testmesh::mesh(v, &[[0, 1, 2], [1, 0, 3]]);
-        let (sheet, _) = unfold(&mesh, &UnfoldOptions::default()).unwrap();
+        let (sheet, _) = unfold(
+            &mesh,
+            &UnfoldOptions::default(),
+            &crate::rules::DesignRules::default(),
+        )
+        .unwrap();
         let hs: Vec<Housing> = (0..2)
             .map(|f| {
                 let t = sheet.face(f).trimmed;

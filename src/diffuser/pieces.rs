@@ -30,7 +30,7 @@ pub enum PieceKind {
 
 /// One piece: a counter-clockwise ring, vertices on the snapping grid.
 #[derive(Clone, Debug)]
-pub struct Piece {
+pub struct DiffuserPiece {
     pub kind: PieceKind,
     pub ring: Vec<DVec2>,
 }
@@ -87,7 +87,7 @@ pub fn pieces(
     spec: &HingeSpec,
     face_edges: &[[usize; 3]],
     back: &[Option<[f64; 3]>],
-) -> Vec<Piece> {
+) -> Vec<DiffuserPiece> {
     // points to insert per (face, local edge): (parameter along the edge, point)
     let mut extra: Vec<[Vec<(f64, DVec2)>; 3]> = vec![Default::default(); patch.faces.len()];
     let idx = |f: usize| patch.faces.iter().position(|p| p.face == f);
@@ -131,12 +131,12 @@ pub fn pieces(
                 extra[i][k].push((s, p));
             }
         }
-        strips.push(Piece {
+        strips.push(DiffuserPiece {
             kind: PieceKind::Strip(hi),
             ring: c.to_vec(),
         });
     }
-    let mut out: Vec<Piece> = patch
+    let mut out: Vec<DiffuserPiece> = patch
         .faces
         .iter()
         .zip(extra)
@@ -155,7 +155,7 @@ pub fn pieces(
             if ring.len() > 1 && ring.first() == ring.last() {
                 ring.pop();
             }
-            Piece {
+            DiffuserPiece {
                 kind: PieceKind::Face(pl.face),
                 ring,
             }
@@ -179,7 +179,12 @@ mod tests {
     #[test]
     fn plates_and_strips_share_their_edges() {
         let mesh = testmesh::icosahedron(35.0);
-        let (sheet, _) = unfold(&mesh, &UnfoldOptions::default()).unwrap();
+        let (sheet, _) = unfold(
+            &mesh,
+            &UnfoldOptions::default(),
+            &crate::rules::DesignRules::default(),
+        )
+        .unwrap();
         let spec = HingeSpec::default();
         let p = &sheet.patches[0];
         let ps = pieces(p, &spec, &mesh.face_edges, &vec![None; mesh.faces.len()]);

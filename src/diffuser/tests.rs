@@ -186,7 +186,12 @@ fn thin_walls_count_close_neighbours() {
         DVec3::new(a / 2.0, a * 0.866, 0.0),
     ];
     let mesh = testmesh::mesh(v, &[[0, 1, 2]]);
-    let (sheet, _) = crate::unfold::unfold(&mesh, &Default::default()).unwrap();
+    let (sheet, _) = crate::unfold::unfold(
+        &mesh,
+        &Default::default(),
+        &crate::rules::DesignRules::default(),
+    )
+    .unwrap();
     let t = sheet.face(0).trimmed;
     let mid = (t[0] + t[1] + t[2]) / 3.0;
     let rect = |c: DVec2| {

@@ -17,7 +17,7 @@ use glam::DVec2;
 use crate::board::{Board, CopperLayer};
 use crate::geom::{circle_through, convex_hull};
 use crate::kicad::footprint::{self, Pad};
-use crate::path::Path;
+use crate::path::ArcPath;
 
 /// Sides of a regular polygon circumscribing a circle of radius `r` whose corners lie at
 /// most `max_error` outside it.
@@ -44,7 +44,7 @@ pub fn rounded_hull(core: &[DVec2], r: f64, max_error: f64) -> Vec<DVec2> {
 
 /// The polyline of a path whose arcs are flattened so no chord lies farther than `sagitta`
 /// from its arc (the caller grows the chords by that much to cover the arcs).
-pub fn flatten(path: &Path, sagitta: f64) -> Vec<DVec2> {
+pub fn flatten(path: &ArcPath, sagitta: f64) -> Vec<DVec2> {
     let mut cur = path.start;
     let mut r_min = f64::INFINITY;
     for s in &path.steps {
@@ -98,7 +98,7 @@ impl Layers {
 
 /// A convex piece of copper before growing: `core` grown by `radius`.
 #[derive(Clone, Debug)]
-pub struct Piece {
+pub struct CopperPiece {
     pub layers: Layers,
     pub net: String,
     pub core: Vec<DVec2>,
@@ -160,7 +160,7 @@ fn pad_piece(p: &Pad, at: DVec2, angle: f64) -> (Vec<DVec2>, f64) {
 
 /// Every piece of copper on the board: pads (through-hole ones on both layers), vias, and
 /// each segment of each track (arcs flattened within `sagitta`, the radius grown to cover).
-pub fn copper_pieces(b: &Board, sagitta: f64) -> Vec<Piece> {
+pub fn copper_pieces(b: &Board, sagitta: f64) -> Vec<CopperPiece> {
     let mut out = Vec::new();
     for f in &b.footprints {
         let Some(fp) = footprint::get(&f.footprint) else {
@@ -172,7 +172,7 @@ pub fn copper_pieces(b: &Board, sagitta: f64) -> Vec<Piece> {
                 continue;
             }
             let (core, radius) = pad_piece(p, f.at, f.angle);
-            out.push(Piece {
+            out.push(CopperPiece {
                 layers,
                 net: f.pad_nets.get(&p.number).cloned().unwrap_or_default(),
                 core,
@@ -181,7 +181,7 @@ pub fn copper_pieces(b: &Board, sagitta: f64) -> Vec<Piece> {
         }
     }
     for v in &b.vias {
-        out.push(Piece {
+        out.push(CopperPiece {
             layers: Layers::BOTH,
             net: v.net.clone(),
             core: vec![v.at],
@@ -193,7 +193,7 @@ pub fn copper_pieces(b: &Board, sagitta: f64) -> Vec<Piece> {
         let pts = flatten(&t.path, sagitta);
         let grow = if has_arc { sagitta } else { 0.0 };
         for w in pts.windows(2) {
-            out.push(Piece {
+            out.push(CopperPiece {
                 layers: Layers::of(t.layer),
                 net: t.net.clone(),
                 core: vec![w[0], w[1]],

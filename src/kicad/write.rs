@@ -8,6 +8,8 @@ use glam::DVec2;
 
 use super::sexpr::{num, string, uuid};
 use crate::board::Board;
+use crate::hinge::HingeSpec;
+use crate::rules::DesignRules;
 
 use crate::output::{OutFile, OutputError};
 
@@ -55,13 +57,17 @@ const LAYERS: &str = r#"  (layers
   )
 "#;
 
-/// The `.kicad_pcb` text.
-pub fn board_text(b: &Board) -> String {
+/// The `.kicad_pcb` text: the board's stack and zone clearances are the run's `rules`.
+pub fn board_text(b: &Board, rules: &DesignRules) -> String {
     let fr = Frame::for_board(b);
     let mut s = String::with_capacity(1 << 16);
     s.push_str("(kicad_pcb (version 20211014) (generator pcbend)\n");
-    // FR4 0.6 mm, the thickness the hinges were measured on
-    s.push_str("  (general (thickness 0.6))\n  (paper \"A3\")\n");
+    writeln!(
+        s,
+        "  (general (thickness {}))\n  (paper \"A3\")",
+        num(rules.board_thickness)
+    )
+    .ok();
     s.push_str(LAYERS);
     s.push_str("  (setup (pad_to_mask_clearance 0))\n");
     s.push_str("  (net 0 \"\")\n");
@@ -148,7 +154,6 @@ pub fn board_text(b: &Board) -> String {
         )
         .ok();
     }
-    let rules = crate::rules::DesignRules::default();
     let xy = |pts: &[DVec2]| -> String {
         pts.iter()
             .map(|&q| format!("(xy {})", fr.p(q)))
@@ -221,10 +226,31 @@ fn layer_name(l: crate::board::CopperLayer) -> &'static str {
     }
 }
 
-/// The `.kicad_pro` (design rules) for a board file name.
-pub fn project_text(board_file_name: &str) -> String {
+/// The `.kicad_pro` for a board file name: KiCad's DRC checks the board against the same
+/// `rules` the layout was made with, and offers the widths it uses (data trace, the hinges'
+/// gnd and vcc tracks) as presets.
+pub fn project_text(board_file_name: &str, rules: &DesignRules, hinge: &HingeSpec) -> String {
     let pro = board_file_name.trim_end_matches(".kicad_pcb").to_string() + ".kicad_pro";
-    include_str!("../../templates/board.kicad_pro").replace("@FILENAME@", &pro)
+    let fields = [
+        ("@FILENAME@", pro),
+        ("@CLEARANCE@", num(rules.clearance)),
+        ("@TRACK_WIDTH@", num(rules.trace_width)),
+        ("@EDGE_CLEARANCE@", num(rules.edge_clearance)),
+        ("@VIA_DIAMETER@", num(rules.via_diameter)),
+        ("@VIA_DRILL@", num(rules.via_drill)),
+        (
+            "@VIA_ANNULAR@",
+            num((rules.via_diameter - rules.via_drill) / 2.0),
+        ),
+        ("@MAX_ERROR@", num(rules.max_error)),
+        ("@GND_WIDTH@", num(hinge.gnd_width(rules))),
+        ("@VCC_WIDTH@", num(hinge.vcc_width(rules))),
+    ];
+    let mut text = include_str!("../../templates/board.kicad_pro").to_string();
+    for (key, value) in fields {
+        text = text.replace(key, &value);
+    }
+    text
 }
 
 /// Checks that a board path names a `.kicad_pcb` file.
@@ -244,13 +270,18 @@ pub fn check_board_name(path: &FsPath) -> Result<String, OutputError> {
 
 /// `board.kicad_pcb` and `board.kicad_pro` beside it (KiCad reads the project only under the
 /// board's own base name).
-pub fn board_files(b: &Board, path: &FsPath) -> Result<Vec<OutFile>, OutputError> {
+pub fn board_files(
+    b: &Board,
+    path: &FsPath,
+    rules: &DesignRules,
+    hinge: &HingeSpec,
+) -> Result<Vec<OutFile>, OutputError> {
     let fname = check_board_name(path)?;
     Ok(vec![
-        (path.to_path_buf(), board_text(b).into_bytes()),
+        (path.to_path_buf(), board_text(b, rules).into_bytes()),
         (
             path.with_extension("kicad_pro"),
-            project_text(&fname).into_bytes(),
+            project_text(&fname, rules, hinge).into_bytes(),
         ),
     ])
 }

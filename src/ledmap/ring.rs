@@ -13,7 +13,7 @@
 use glam::DVec3;
 
 use super::MapMesh;
-use super::assembly::{AssemblyFile, FORMAT, Part, Rigid, SEAM_TOLERANCE_MM, Transform};
+use super::object::{AssemblyFile, FORMAT, Part, Rigid3, SEAM_TOLERANCE_MM, Transform};
 
 /// Which controller output each copy's chain goes to.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
@@ -71,7 +71,7 @@ pub struct Ring {
 pub fn boundary_loops(mesh: &MapMesh) -> Vec<Vec<usize>> {
     use std::collections::{BTreeMap, BTreeSet};
     let mut next = BTreeMap::<usize, Vec<usize>>::new();
-    for (a, b) in super::assembly::boundary_edges(mesh) {
+    for (a, b) in super::object::boundary_edges(mesh) {
         next.entry(a).or_default().push(b);
     }
     let mut used = BTreeSet::<(usize, usize)>::new();
@@ -118,7 +118,7 @@ fn centroid(p: &[DVec3]) -> DVec3 {
 /// (a[i] ↦ b[j], a[i+1] ↦ b[j−1]). Two consistently oriented surfaces joined along a loop
 /// traverse it in opposite directions; a copy folded back onto its neighbour (which can also
 /// put a symmetric ring on a ring) traverses it the same way and is refused.
-fn loop_gap(a: &[DVec3], b: &[DVec3], at: &Rigid) -> Option<f64> {
+fn loop_gap(a: &[DVec3], b: &[DVec3], at: &Rigid3) -> Option<f64> {
     if a.len() != b.len() || a.is_empty() {
         return None;
     }
@@ -137,7 +137,7 @@ fn loop_gap(a: &[DVec3], b: &[DVec3], at: &Rigid) -> Option<f64> {
 }
 
 /// The first pair of loops (in order) that `step` carries one onto the other.
-pub fn seam(mesh: &MapMesh, loops: &[Vec<usize>], step: &Rigid) -> Option<Seam> {
+pub fn seam(mesh: &MapMesh, loops: &[Vec<usize>], step: &Rigid3) -> Option<Seam> {
     let pts: Vec<Vec<DVec3>> = loops.iter().map(|l| points(mesh, l)).collect();
     (0..pts.len())
         .flat_map(|i| (0..pts.len()).map(move |j| (i, j)))
@@ -161,7 +161,7 @@ pub fn find_centre(
     axis: DVec3,
     deg: f64,
 ) -> Option<(DVec3, Seam)> {
-    let turn = Rigid::about(axis, deg, DVec3::ZERO);
+    let turn = Rigid3::about(axis, deg, DVec3::ZERO);
     // a right-handed (u, v, axis) frame, so R·u = cos·u + sin·v
     let u = axis.any_orthonormal_vector();
     let v = axis.cross(u);
@@ -182,7 +182,7 @@ pub fn find_centre(
             let x = ((1.0 - c) * du - s * dv) / det;
             let y = (s * du + (1.0 - c) * dv) / det;
             let centre = x * u + y * v + g[i].dot(axis) * axis;
-            let step = Rigid::about(axis, deg, centre);
+            let step = Rigid3::about(axis, deg, centre);
             let a = points(mesh, &loops[i]);
             let b = points(mesh, &loops[j]);
             if let Some(gap_mm) = loop_gap(&a, &b, &step).filter(|&g| g <= SEAM_TOLERANCE_MM) {
@@ -227,7 +227,7 @@ pub fn ring(map: &str, mesh: &MapMesh, opts: &RingOptions) -> Result<Ring, Strin
     let loops = boundary_loops(mesh);
     let (centre, centre_found, seam) = match opts.centre {
         Some(c) if c.is_finite() => {
-            let s = seam(mesh, &loops, &Rigid::about(axis, deg, c));
+            let s = seam(mesh, &loops, &Rigid3::about(axis, deg, c));
             (c, false, s)
         }
         Some(_) => return Err("--centre is not a finite point".into()),

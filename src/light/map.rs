@@ -2,14 +2,14 @@
 //! [`crate::ledmap`]'s (one set of types for writer and reader); this adds validation and
 //! the per-face adjacency the geodesics need. An assembly file (`pcbend-assembly-1`, told
 //! apart by its `format` key) loads as the same [`LedMap`]: its parts' maps joined by
-//! [`crate::ledmap::assembly::union`], one LED sequence over the whole object.
+//! [`crate::ledmap::object::union`], one LED sequence over the whole object.
 
 use glam::Vec3;
 use std::collections::HashMap;
 use std::path::Path;
 
 use super::LightError;
-use crate::ledmap::assembly::{self, AssemblyFile, PartInfo, Placed};
+use crate::ledmap::object::{self, AssemblyFile, PartInfo, PlacedMap};
 pub use crate::ledmap::{LedMapFile, MapLed as Led, MapMesh};
 
 /// What a file passed as the LED map is, when it is not one: pcbend's CSV map, a board, a
@@ -79,7 +79,7 @@ impl LedMap {
         };
         let bytes = std::fs::read(path).map_err(|e| fail(e.to_string()))?;
         let text = String::from_utf8_lossy(&bytes);
-        if assembly::is_assembly(&text) {
+        if object::is_assembly(&text) {
             let asm = AssemblyFile::parse(&text).map_err(fail)?;
             let dir = path.parent().unwrap_or(Path::new(""));
             return Self::from_assembly(&asm, dir).map_err(|e| match e {
@@ -119,7 +119,7 @@ impl LedMap {
             let within = |msg: String| bad(format!("part {k} ({}): {msg}", p.display()));
             let text = std::fs::read(&p).map_err(|e| within(e.to_string()))?;
             let text = String::from_utf8_lossy(&text);
-            if assembly::is_assembly(&text) {
+            if object::is_assembly(&text) {
                 return Err(within(
                     "an assembly cannot be a part of another: list its parts here instead".into(),
                 ));
@@ -143,14 +143,14 @@ impl LedMap {
                 },
             );
         }
-        let placed: Vec<Placed> = (asm.parts.iter().zip(&rigid))
-            .map(|(part, &at)| Placed {
+        let placed: Vec<PlacedMap> = (asm.parts.iter().zip(&rigid))
+            .map(|(part, &at)| PlacedMap {
                 map: &files[&part.map],
                 at,
                 channel: part.channel,
             })
             .collect();
-        let u = assembly::union(&placed).map_err(bad)?;
+        let u = object::union(&placed).map_err(bad)?;
         let mut map = Self::from_parts(u.map.leds, u.map.mesh, u.map.color_order).map_err(bad)?;
         map.limit_a = u.map.limit_a;
         map.parts = u.parts;
@@ -172,7 +172,7 @@ impl LedMap {
             path: "<map>".into(),
             msg,
         };
-        if assembly::is_assembly(text) {
+        if object::is_assembly(text) {
             return Err(bad(
                 "this is an assembly: load it from its file (LedMap::load), its parts are relative to it"
                     .into(),

@@ -11,7 +11,6 @@
 //! Colour order: the LEDs are GRB on the wire, but the DDP and Adalight receivers (WLED, FastLED
 //! sketches) expect RGB and reorder themselves, so all outputs send RGB.
 
-pub mod assemble;
 pub mod export;
 pub mod geodesic;
 pub mod map;
@@ -20,6 +19,7 @@ pub mod render;
 pub mod routes;
 pub mod serve;
 pub mod shader;
+pub mod tile;
 pub mod timing;
 pub mod xlights;
 

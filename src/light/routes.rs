@@ -191,7 +191,7 @@ impl FrameSink for RoutedDdp {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ledmap::assembly::PartInfo;
+    use crate::ledmap::object::PartInfo;
 
     /// 40 LEDs on four parts of 10, channels as given.
     fn map(ch: [usize; 4]) -> LedMap {

@@ -8,13 +8,13 @@ use glam::DVec2;
 use super::PanelSpec;
 use super::layout::Layout;
 use super::tabs::Cut;
-use crate::path::{Path, Step};
+use crate::path::{ArcPath, Step};
 use crate::rules::DesignRules;
 
 /// The frame's Edge.Cuts and the centres of its tooling holes and fiducials.
 #[derive(Clone, Debug, Default)]
 pub struct FrameParts {
-    pub edge_cuts: Vec<Path>,
+    pub edge_cuts: Vec<ArcPath>,
     pub tooling: Vec<DVec2>,
     pub fiducials: Vec<DVec2>,
 }
@@ -22,12 +22,12 @@ pub struct FrameParts {
 /// A closed contour with the pieces `cuts` take out of its line steps (each cut lies on
 /// the step numbered `step`): the open paths that are left, each cut's ends exactly on
 /// the path ends (so the tab sides that start there join them).
-pub fn cut_contour(c: &Path, cuts: &[Cut]) -> Vec<Path> {
+pub fn cut_contour(c: &ArcPath, cuts: &[Cut]) -> Vec<ArcPath> {
     if cuts.is_empty() {
         return vec![c.clone()];
     }
     let mut out = Vec::new();
-    let mut cur = Path::new(c.start);
+    let mut cur = ArcPath::new(c.start);
     let mut at = c.start;
     for (i, st) in c.steps.iter().enumerate() {
         let mut here: Vec<(DVec2, DVec2)> = (cuts.iter())
@@ -50,7 +50,7 @@ pub fn cut_contour(c: &Path, cuts: &[Cut]) -> Vec<Path> {
                 mid: None,
                 end: from,
             });
-            out.push(std::mem::replace(&mut cur, Path::new(to)));
+            out.push(std::mem::replace(&mut cur, ArcPath::new(to)));
         }
         cur.steps.push(*st);
         at = st.end;
@@ -67,7 +67,7 @@ pub fn frame(lay: &Layout, spec: &PanelSpec, rules: &DesignRules, rail_cuts: &[C
     let r = rules.mill / 2.0;
     let mut parts = FrameParts::default();
     let (olo, ohi) = (lay.outer.min, lay.outer.max);
-    let mut outer = Path::new(olo);
+    let mut outer = ArcPath::new(olo);
     for q in [DVec2::new(ohi.x, olo.y), ohi, DVec2::new(olo.x, ohi.y), olo] {
         outer.line(q);
     }
@@ -98,7 +98,7 @@ pub fn frame(lay: &Layout, spec: &PanelSpec, rules: &DesignRules, rail_cuts: &[C
 /// One opening of the frame: its sides in [`super::tabs::DIRS`] order (top, bottom, right,
 /// left), cut where tabs join them (`cuts`, `step % 4` = the side), and its corners rounded
 /// with the mill's radius `r`.
-fn opening(lo: DVec2, hi: DVec2, r: f64, cuts: &[Cut]) -> Vec<Path> {
+fn opening(lo: DVec2, hi: DVec2, r: f64, cuts: &[Cut]) -> Vec<ArcPath> {
     let mut out = Vec::new();
     let sides = [
         (DVec2::new(lo.x + r, hi.y), DVec2::new(hi.x - r, hi.y)),
@@ -107,7 +107,7 @@ fn opening(lo: DVec2, hi: DVec2, r: f64, cuts: &[Cut]) -> Vec<Path> {
         (DVec2::new(lo.x, lo.y + r), DVec2::new(lo.x, hi.y - r)),
     ];
     for (i, (a, b)) in sides.into_iter().enumerate() {
-        let mut p = Path::new(a);
+        let mut p = ArcPath::new(a);
         p.line(b);
         let mine: Vec<Cut> = (cuts.iter())
             .filter(|c| c.step % 4 == i)
@@ -123,7 +123,7 @@ fn opening(lo: DVec2, hi: DVec2, r: f64, cuts: &[Cut]) -> Vec<Path> {
         (DVec2::new(hi.x, lo.y), DVec2::new(-1.0, 1.0)),
     ] {
         let centre = c + inward * r;
-        let mut p = Path::new(DVec2::new(c.x + inward.x * r, c.y));
+        let mut p = ArcPath::new(DVec2::new(c.x + inward.x * r, c.y));
         p.arc(
             centre - inward.normalize() * r,
             DVec2::new(c.x, c.y + inward.y * r),
@@ -141,7 +141,7 @@ mod tests {
     /// end into the square less the cuts, and each cut's ends are path ends.
     #[test]
     fn cuts_leave_open_paths_ending_on_the_cuts() {
-        let mut sq = Path::new(DVec2::ZERO);
+        let mut sq = ArcPath::new(DVec2::ZERO);
         for q in [(10.0, 0.0), (10.0, 10.0), (0.0, 10.0), (0.0, 0.0)] {
             sq.line(DVec2::new(q.0, q.1));
         }

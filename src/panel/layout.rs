@@ -88,10 +88,10 @@ pub fn grid(boards: &[&Board], spec: &PanelSpec) -> Layout {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::path::Path;
+    use crate::path::ArcPath;
 
     fn square(x: f64, y: f64, w: f64, h: f64) -> Board {
-        let mut p = Path::new(DVec2::new(x, y));
+        let mut p = ArcPath::new(DVec2::new(x, y));
         for q in [(x + w, y), (x + w, y + h), (x, y + h), (x, y)] {
             p.line(DVec2::new(q.0, q.1));
         }

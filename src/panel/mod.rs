@@ -21,7 +21,7 @@ pub mod tabs;
 use glam::DVec2;
 
 use crate::board::{Board, Note, PlacedFootprint};
-use crate::path::Path;
+use crate::path::ArcPath;
 use crate::rules::DesignRules;
 
 /// The panel's dimensions (mm), each from KiKit (`kikit/resources/panelizePresets/`
@@ -129,21 +129,21 @@ pub struct Panel {
 /// One board of the panel: its items moved into place, its outer contour (as a path and
 /// as segments) and its box.
 #[derive(Clone, Debug)]
-pub struct Placed {
+pub struct PlacedBoard {
     pub board: Board,
     /// Index of the outer contour in `board.edge_cuts`.
     pub outer: usize,
 }
 
-impl Placed {
-    pub fn outer_path(&self) -> &Path {
+impl PlacedBoard {
+    pub fn outer_path(&self) -> &ArcPath {
         &self.board.edge_cuts[self.outer]
     }
 }
 
 /// Moves every item of a board by `off`.
 pub fn translate(b: &Board, off: DVec2) -> Board {
-    let mv = |p: &Path| p.map(|q| q + off);
+    let mv = |p: &ArcPath| p.map(|q| q + off);
     let note = |n: &Note| Note {
         at: n.at + off,
         ..n.clone()
@@ -210,11 +210,11 @@ pub fn build(boards: &[&Board], name: &str, rules: &DesignRules) -> Result<Panel
         return Err(PanelError::Empty);
     }
     let lay = layout::grid(boards, &spec);
-    let placed: Vec<Placed> = (boards.iter().zip(&lay.offsets))
+    let placed: Vec<PlacedBoard> = (boards.iter().zip(&lay.offsets))
         .map(|(b, &off)| {
             let board = translate(b, off);
             let outer = outer_contour(&board).unwrap_or(0);
-            Placed { board, outer }
+            PlacedBoard { board, outer }
         })
         .collect();
     let found = tabs::find(&placed, &lay, &spec, rules)?;
@@ -314,7 +314,7 @@ mod tests {
     /// at its centre.
     fn board(pts: &[(f64, f64)], net: &str) -> Board {
         let q: Vec<DVec2> = pts.iter().map(|&(x, y)| DVec2::new(x, y)).collect();
-        let mut p = Path::new(q[0]);
+        let mut p = ArcPath::new(q[0]);
         for &v in &q[1..] {
             p.line(v);
         }
@@ -332,7 +332,7 @@ mod tests {
         }
     }
 
-    fn ring(p: &Path) -> Vec<DVec2> {
+    fn ring(p: &ArcPath) -> Vec<DVec2> {
         let mut v = p.polyline(0.05);
         v.pop();
         v
@@ -397,7 +397,7 @@ mod tests {
                 for w in pts.windows(2) {
                     let d = point_segment_distance(b, w[0], w[1]);
                     assert!(
-                        d >= rh + crate::rules::OUTLINE_TOLERANCE - 1e-6,
+                        d >= rh + rules.outline_tolerance - 1e-6,
                         "bite {b} is {d} mm from a cut"
                     );
                 }
@@ -411,8 +411,8 @@ mod tests {
         assert_eq!(p.board.nets(), vec!["A", "B", "C"]);
         // every board hangs from the rail or backbone right below it (the first row's
         // strips must not look past the backbone for the second row's boards)
-        let placed: Vec<Placed> = (boards.iter().zip(&lay.offsets))
-            .map(|(b, &o)| Placed {
+        let placed: Vec<PlacedBoard> = (boards.iter().zip(&lay.offsets))
+            .map(|(b, &o)| PlacedBoard {
                 board: translate(b, o),
                 outer: 0,
             })

@@ -14,7 +14,7 @@
 //! centred on the tab, `bite_spacing` apart, each hole tangent to the edge from outside —
 //! so every hole lies outside the board and the board's copper keeps its copper-to-edge
 //! clearance to it — and the routing tolerance
-//! ([`crate::rules::OUTLINE_TOLERANCE`]) inside the tab's sides.
+//! ([`crate::rules::DesignRules::outline_tolerance`]) inside the tab's sides.
 //!
 //! Each board gets up to `tabs_per_side` tabs per side, the shortest first; a board with
 //! fewer than two, or not held by the frame through its tabs, is an error naming it.
@@ -22,10 +22,10 @@
 use glam::DVec2;
 
 use super::layout::Layout;
-use super::{PanelError, PanelSpec, Placed};
+use super::{PanelError, PanelSpec, PlacedBoard};
 use crate::geom::segment_distance;
-use crate::path::Path;
-use crate::rules::{DesignRules, OUTLINE_TOLERANCE};
+use crate::path::ArcPath;
+use crate::rules::DesignRules;
 
 /// The four directions a tab leaves a board in (and the frame side it reaches): top,
 /// bottom, right, left.
@@ -83,7 +83,7 @@ pub struct Tab {
     pub dir: usize,
     pub target: Target,
     /// The two sides, each with its fillets: from the board edge to the target.
-    pub sides: Vec<Path>,
+    pub sides: Vec<ArcPath>,
     /// Mouse-bite hole centres.
     pub bites: Vec<DVec2>,
     /// What it takes out of the board's outer contour, and of the target's edge.
@@ -153,7 +153,7 @@ impl Frame {
 }
 
 /// The outer contour of a placed board as pieces (arcs flattened finely).
-fn segments(p: &Placed) -> Vec<Seg> {
+fn segments(p: &PlacedBoard) -> Vec<Seg> {
     let path = p.outer_path();
     let mut out = Vec::new();
     let mut cur = path.start;
@@ -165,7 +165,7 @@ fn segments(p: &Placed) -> Vec<Seg> {
                 step: Some(i),
             }),
             Some(_) => {
-                let one = Path {
+                let one = ArcPath {
                     start: cur,
                     steps: vec![*st],
                 };
@@ -251,6 +251,8 @@ struct Ctx<'a> {
     spec: &'a PanelSpec,
     r: f64,
     mill: f64,
+    /// The fab's routing tolerance: bites stay this far inside a tab's sides.
+    tolerance: f64,
 }
 
 impl Ctx<'_> {
@@ -395,7 +397,7 @@ impl Ctx<'_> {
             let cb = f.xy(u, pr.tedge.v_at(u));
             let (ea, ma, sa) = fillet(ca, f.d, along(&pr.edge, sigma), self.r);
             let (eb, mb, sb) = fillet(cb, -f.d, along(&pr.tedge, sigma), self.r);
-            let mut p = Path::new(ea);
+            let mut p = ArcPath::new(ea);
             p.arc(ma, sa);
             p.line(sb);
             p.arc(mb, eb);
@@ -439,7 +441,7 @@ impl Ctx<'_> {
         if n.y * sign < 0.0 {
             n = -n;
         }
-        let room = self.spec.tab_width / 2.0 - rh - OUTLINE_TOLERANCE - rh * n.x.abs();
+        let room = self.spec.tab_width / 2.0 - rh - self.tolerance - rh * n.x.abs();
         let count = (2.0 * room / self.spec.bite_spacing).floor() as usize + 1;
         (0..count)
             .map(|i| {
@@ -488,7 +490,7 @@ impl Ctx<'_> {
 
 /// Finds the tabs of the panel.
 pub fn find(
-    placed: &[Placed],
+    placed: &[PlacedBoard],
     lay: &Layout,
     spec: &PanelSpec,
     rules: &DesignRules,
@@ -500,6 +502,7 @@ pub fn find(
         spec,
         r: rules.mill / 2.0,
         mill: rules.mill,
+        tolerance: rules.outline_tolerance,
     };
     // every usable probe of every board side, in parallel, in (board, side) order
     let sides: Vec<(usize, usize)> = (0..placed.len())

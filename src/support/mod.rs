@@ -559,7 +559,7 @@ fn merge(into: &mut [Option<DVec3>], from: Vec<Option<DVec3>>) {
     }
 }
 
-/// Rigid width per edge from the hinge list (None = no hinge). Bad hinges are errors; hinges
+/// Rigid2 width per edge from the hinge list (None = no hinge). Bad hinges are errors; hinges
 /// on boundary edges (nothing to fold onto) and edges listed twice are warned about, the larger
 /// width wins.
 fn hinge_widths(

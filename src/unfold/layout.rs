@@ -7,15 +7,16 @@ use glam::{DVec2, DVec3};
 use crate::geom::offset_triangle;
 use crate::hinge::{DATA_INSET_WIDE, HingeKind, HingeSpec, bend};
 use crate::mesh::Mesh;
+use crate::rules::DesignRules;
 
 /// A rigid map from a face's own 2D frame to the sheet.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Rigid {
+pub struct Rigid2 {
     pub rot: DVec2, // (cos, sin)
     pub t: DVec2,
 }
 
-impl Rigid {
+impl Rigid2 {
     pub fn apply(&self, p: DVec2) -> DVec2 {
         DVec2::new(
             self.rot.x * p.x - self.rot.y * p.y,
@@ -23,16 +24,16 @@ impl Rigid {
         ) + self.t
     }
     /// The proper rigid map sending `a → pa` and the direction of `b - a` to that of `pb - pa`.
-    pub fn from_pair(a: DVec2, b: DVec2, pa: DVec2, pb: DVec2) -> Rigid {
+    pub fn from_pair(a: DVec2, b: DVec2, pa: DVec2, pb: DVec2) -> Rigid2 {
         let d0 = (b - a).normalize();
         let d1 = (pb - pa).normalize();
         let rot = DVec2::new(d0.dot(d1), d0.perp_dot(d1));
-        let r = Rigid {
+        let r = Rigid2 {
             rot,
             t: DVec2::ZERO,
         };
         let t = pa - r.apply(a);
-        Rigid { rot, t }
+        Rigid2 { rot, t }
     }
 }
 
@@ -62,10 +63,10 @@ pub struct EdgeState<'a> {
     /// Extra trim on cut edges (the overlap shrink fix), mm.
     pub extra: &'a [f64],
     pub fab_margin: f64,
-    /// Board thickness and the fab's outline tolerance: what a cut edge's pull-back adds
-    /// up from at a concave fold ([`thickness_pullback`]).
-    pub board_thickness: f64,
-    pub outline_tolerance: f64,
+    /// The run's rules: board thickness and the fab's outline tolerance are what a cut
+    /// edge's pull-back adds up from at a concave fold ([`thickness_pullback`]); the trace
+    /// insets place the wide side's data stub.
+    pub rules: &'a DesignRules,
 }
 
 impl EdgeState<'_> {
@@ -82,8 +83,8 @@ impl EdgeState<'_> {
         self.fab_margin.max(thickness_pullback(
             self.mesh,
             e,
-            self.board_thickness,
-            self.outline_tolerance,
+            self.rules.board_thickness,
+            self.rules.outline_tolerance,
         ))
     }
 }
@@ -226,9 +227,9 @@ fn compute(st: &EdgeState, kinds: &[Option<HingeKind>], faces: &[usize], edges: 
 
 /// A face placed on the sheet.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Placed {
+pub struct PlacedFace {
     pub face: usize,
-    pub to_sheet: Rigid,
+    pub to_sheet: Rigid2,
     pub untrimmed: [DVec2; 3],
     pub trimmed: [DVec2; 3],
     pub offsets: [f64; 3],
@@ -260,7 +261,7 @@ impl PlacedHinge {
 pub struct Component {
     pub root: usize,
     /// Faces in DFS order from the root (children visited in the face's CCW edge order).
-    pub faces: Vec<Placed>,
+    pub faces: Vec<PlacedFace>,
     pub hinges: Vec<PlacedHinge>,
 }
 
@@ -279,7 +280,7 @@ pub fn place(st: &EdgeState, tr: &Trims, root: usize) -> Result<Component, Layou
     let spec = st.spec;
     let mut faces = Vec::new();
     let mut hinges = Vec::new();
-    let rig0 = Rigid {
+    let rig0 = Rigid2 {
         rot: DVec2::X,
         t: DVec2::ZERO,
     };
@@ -292,7 +293,7 @@ pub fn place(st: &EdgeState, tr: &Trims, root: usize) -> Result<Component, Layou
         let tl = tr.trimmed_local[f].ok_or(LayoutProblem::FaceTooSmall { face: f })?;
         let untrimmed = loc.map(|p| rig.apply(p));
         let trimmed = tl.map(|p| rig.apply(p));
-        faces.push(Placed {
+        faces.push(PlacedFace {
             face: f,
             to_sheet: rig,
             untrimmed,
@@ -324,7 +325,7 @@ pub fn place(st: &EdgeState, tr: &Trims, root: usize) -> Result<Component, Layou
             let ga = gl[j];
             let gb = gl[(j + 1) % 3];
             let shift = tr.offsets[f][k] + tr.offsets[g][j] - spec.width(kind);
-            let mut grig = Rigid::from_pair(ga, gb, q, p);
+            let mut grig = Rigid2::from_pair(ga, gb, q, p);
             grig.t -= across * shift;
             // hinge frame: origin on the parent's trimmed edge at the overlap centre
             let tk = trimmed[k];
@@ -358,8 +359,8 @@ pub fn place(st: &EdgeState, tr: &Trims, root: usize) -> Result<Component, Layou
                 // the data trace runs a trace edge inset inside the track's outer side
                 // (hinge::copper); its stub from the wide-side I/O point, DATA_INSET_WIDE
                 // deep, must keep the detour inset from the face's other edges
-                let end_data = spec.outer / 2.0 + spec.rules.trace_edge_inset();
-                let clear = spec.rules.detour_inset();
+                let end_data = spec.outer / 2.0 + st.rules.trace_edge_inset();
+                let clear = st.rules.detour_inset();
                 let need =
                     |theta: f64| (clear + DATA_INSET_WIDE * theta.cos()) / theta.sin().max(1e-6);
                 let s_hi = (need(corner_angle(vmax)) - end_data - (ca.max(cb) - hi)).max(0.0);
@@ -462,6 +463,7 @@ mod tests {
     fn cut_edges_take_the_larger_of_margin_and_pullback() {
         let (m, e) = hinge_pair(100f64.to_radians(), false);
         let spec = HingeSpec::default();
+        let rules = DesignRules::default();
         let extra = vec![0.0; m.edges.len()];
         let cut = vec![false; m.edges.len()];
         for margin in [0.2, 0.5, 1.5] {
@@ -471,8 +473,7 @@ mod tests {
                 in_tree: &cut,
                 extra: &extra,
                 fab_margin: margin,
-                board_thickness: 0.6,
-                outline_tolerance: 0.2,
+                rules: &rules,
             };
             let pb = thickness_pullback(&m, e, 0.6, 0.2);
             assert_eq!(st.offset(e, None), margin.max(pb));

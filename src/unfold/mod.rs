@@ -14,8 +14,9 @@ use serde::Serialize;
 
 use crate::hinge::{HingeKind, HingeSpec, bend};
 use crate::mesh::Mesh;
+use crate::rules::DesignRules;
 pub use fit::MaxBoard;
-pub use layout::{Placed, PlacedHinge, Role};
+pub use layout::{PlacedFace, PlacedHinge, Role};
 pub use tree::Heuristic;
 
 /// Options of the unfolding stage, checked by [`UnfoldOptions::validate`] before any geometry.
@@ -25,17 +26,10 @@ pub struct UnfoldOptions {
     pub hinge: HingeSpec,
     /// Erosion of cut and boundary edges for fabrication (paper §5.1: 0.5 mm).
     pub fab_margin: f64,
-    /// Milling bit diameter: the smallest gap between two unjoined pieces of board.
-    pub mill: f64,
     /// Face that carries the connector (and roots the hinge traversal) in its patch.
     pub connector_face: Option<usize>,
     /// Largest extra trim the overlap shrink fix may put on one cut edge.
     pub max_shrink: f64,
-    /// Board thickness: cut edges at concave folds are pulled back so the folded boards
-    /// do not collide ([`layout::thickness_pullback`]).
-    pub board_thickness: f64,
-    /// How far a routed edge may come out (the fab's tolerance), allowed for in that pull-back.
-    pub outline_tolerance: f64,
     /// Every patch must fit a board of this size in some rotation (`--max-board`); patches
     /// are then turned so they fit axis-aligned.
     pub max_board: Option<MaxBoard>,
@@ -47,11 +41,8 @@ impl Default for UnfoldOptions {
             heuristic: Heuristic::Dihedral,
             hinge: HingeSpec::default(),
             fab_margin: 0.5,
-            mill: crate::rules::DesignRules::default().mill,
             connector_face: None,
             max_shrink: 1.0,
-            board_thickness: crate::rules::DesignRules::default().board_thickness,
-            outline_tolerance: crate::rules::OUTLINE_TOLERANCE,
             max_board: None,
         }
     }
@@ -65,9 +56,6 @@ impl UnfoldOptions {
         };
         if !(self.fab_margin.is_finite() && (0.0..=5.0).contains(&self.fab_margin)) {
             return Err(bad("fab-margin", self.fab_margin));
-        }
-        if !(self.mill.is_finite() && self.mill > 0.0 && self.mill <= 5.0) {
-            return Err(bad("mill", self.mill));
         }
         if let Some(f) = self.connector_face
             && f >= faces
@@ -144,7 +132,7 @@ pub fn mesh_size(mesh: &Mesh) -> f64 {
 #[derive(Clone, Debug)]
 pub struct Patch {
     pub root: usize,
-    pub faces: Vec<Placed>,
+    pub faces: Vec<PlacedFace>,
     pub hinges: Vec<PlacedHinge>,
 }
 
@@ -152,12 +140,12 @@ impl Patch {
     /// Turns the patch about the sheet origin by `a` radians (counter-clockwise): every
     /// face's map to the sheet, its triangles and its hinges' frames.
     pub fn rotate(&mut self, a: f64) {
-        let r = layout::Rigid {
+        let r = layout::Rigid2 {
             rot: DVec2::new(a.cos(), a.sin()),
             t: DVec2::ZERO,
         };
         for f in &mut self.faces {
-            f.to_sheet = layout::Rigid {
+            f.to_sheet = layout::Rigid2 {
                 rot: r.apply(f.to_sheet.rot),
                 t: r.apply(f.to_sheet.t),
             };
@@ -178,7 +166,7 @@ impl Patch {
 }
 
 /// Corners of trimmed faces.
-fn corners(faces: &[Placed]) -> Vec<DVec2> {
+fn corners(faces: &[PlacedFace]) -> Vec<DVec2> {
     faces.iter().flat_map(|f| f.trimmed).collect()
 }
 
@@ -194,7 +182,7 @@ pub struct Sheet {
 }
 
 impl Sheet {
-    pub fn face(&self, f: usize) -> &Placed {
+    pub fn face(&self, f: usize) -> &PlacedFace {
         let (p, i) = self.face_at[f];
         &self.patches[p].faces[i]
     }
@@ -234,11 +222,18 @@ pub struct UnfoldStats {
 }
 
 /// A laid-out component, its clearance pieces and the conflicting pairs among them.
-type Evaluated = (layout::Component, Vec<overlap::Piece>, Vec<(usize, usize)>);
+type Evaluated = (
+    layout::Component,
+    Vec<overlap::SheetPiece>,
+    Vec<(usize, usize)>,
+);
 
 struct Work<'a> {
     mesh: &'a Mesh,
     opts: &'a UnfoldOptions,
+    /// The run's design rules: the mill (gap between pieces), the board thickness and the
+    /// outline tolerance (cut-edge pull-back at concave folds).
+    rules: &'a DesignRules,
     in_tree: Vec<bool>,
     extra: Vec<f64>,
     weights: Vec<f64>,
@@ -253,8 +248,7 @@ impl Work<'_> {
             in_tree: &self.in_tree,
             extra: &self.extra,
             fab_margin: self.opts.fab_margin,
-            board_thickness: self.opts.board_thickness,
-            outline_tolerance: self.opts.outline_tolerance,
+            rules: self.rules,
         }
     }
 
@@ -328,12 +322,12 @@ impl Work<'_> {
         let tr = layout::trims(&st, faces);
         let c = layout::place(&st, &tr, root)?;
         let pcs = overlap::pieces(&c, &self.opts.hinge);
-        let conf = overlap::conflicts(&pcs, self.opts.mill, &c);
+        let conf = overlap::conflicts(&pcs, self.rules.mill, &c);
         Ok((c, pcs, conf))
     }
 
     /// Bumps the extra trim of cut edges shared by conflicting faces. True if anything moved.
-    fn shrink(&mut self, pcs: &[overlap::Piece], conf: &[(usize, usize)]) -> bool {
+    fn shrink(&mut self, pcs: &[overlap::SheetPiece], conf: &[(usize, usize)]) -> bool {
         let mut bumped = BTreeSet::new();
         for &(i, j) in conf {
             if let (overlap::Owner::Face(f), overlap::Owner::Face(g)) = (pcs[i].owner, pcs[j].owner)
@@ -358,7 +352,7 @@ impl Work<'_> {
     fn pick_cut(
         &self,
         c: &layout::Component,
-        pcs: &[overlap::Piece],
+        pcs: &[overlap::SheetPiece],
         conf: &[(usize, usize)],
     ) -> Option<usize> {
         let n = self.mesh.faces.len();
@@ -454,7 +448,7 @@ impl Work<'_> {
             if fit::fit(&corners(sub), max).is_none() {
                 continue;
             }
-            let rest: Vec<Placed> = c.faces[..i].iter().chain(&c.faces[j..]).cloned().collect();
+            let rest: Vec<PlacedFace> = c.faces[..i].iter().chain(&c.faces[j..]).cloned().collect();
             let rest_fits = fit::fit(&corners(&rest), max).is_some();
             let area: f64 = sub.iter().map(|f| self.mesh.face_area(f.face)).sum();
             let Some(e) = c.faces[i].parent_edge else {
@@ -595,7 +589,7 @@ impl Work<'_> {
     }
 
     fn incompatible(&self, p: layout::LayoutProblem) -> UnfoldError {
-        let scale = required_scale(self.mesh, &self.in_tree, self.opts);
+        let scale = required_scale(self.mesh, &self.in_tree, self.opts, self.rules);
         match p {
             layout::LayoutProblem::FaceTooSmall { face } => {
                 UnfoldError::FaceTooSmall { face, scale }
@@ -623,7 +617,12 @@ pub fn needed_length(spec: &HingeSpec, kind: HingeKind, bend_rad: f64) -> f64 {
 
 /// Smallest uniform scale (rounded up to 0.01) at which every hinge of the forest is long
 /// enough and every trimmed face survives.
-pub fn required_scale(mesh: &Mesh, in_tree: &[bool], opts: &UnfoldOptions) -> f64 {
+pub fn required_scale(
+    mesh: &Mesh,
+    in_tree: &[bool],
+    opts: &UnfoldOptions,
+    rules: &DesignRules,
+) -> f64 {
     let mut s = 1.0f64;
     let faces: Vec<usize> = (0..mesh.faces.len()).collect();
     for _ in 0..60 {
@@ -635,8 +634,7 @@ pub fn required_scale(mesh: &Mesh, in_tree: &[bool], opts: &UnfoldOptions) -> f6
             in_tree,
             extra: &extra,
             fab_margin: opts.fab_margin,
-            board_thickness: opts.board_thickness,
-            outline_tolerance: opts.outline_tolerance,
+            rules,
         };
         let tr = layout::trims(&st, &faces);
         let mut ratio = 1.0f64;
@@ -669,7 +667,11 @@ pub const RESTARTS: u64 = 24;
 /// first, then (if that needs several patches) trees from slightly perturbed weights with
 /// fixed seeds, keeping the best (fewest patches, then fewest full hinges, then least
 /// shrink). Deterministic.
-pub fn unfold(mesh: &Mesh, opts: &UnfoldOptions) -> Result<(Sheet, UnfoldStats), UnfoldError> {
+pub fn unfold(
+    mesh: &Mesh,
+    opts: &UnfoldOptions,
+    rules: &DesignRules,
+) -> Result<(Sheet, UnfoldStats), UnfoldError> {
     use rand::{RngExt, SeedableRng};
     opts.validate(mesh.faces.len())?;
     let size = mesh_size(mesh);
@@ -709,7 +711,7 @@ pub fn unfold(mesh: &Mesh, opts: &UnfoldOptions) -> Result<(Sheet, UnfoldStats),
             (shrink * 1000.0).round() as i64,
         )
     };
-    let mut best = attempt(mesh, opts, base.clone())?;
+    let mut best = attempt(mesh, opts, rules, base.clone())?;
     let mut tries = 0;
     if best.0.patches.len() > pieces {
         // independent attempts in parallel; the winner is picked in seed order, so the
@@ -732,7 +734,7 @@ pub fn unfold(mesh: &Mesh, opts: &UnfoldOptions) -> Result<(Sheet, UnfoldStats),
                             }
                         })
                         .collect();
-                    attempt(mesh, opts, w).ok()
+                    attempt(mesh, opts, rules, w).ok()
                 })
                 .collect();
             tries += chunk.len() as u64;
@@ -754,12 +756,14 @@ pub fn unfold(mesh: &Mesh, opts: &UnfoldOptions) -> Result<(Sheet, UnfoldStats),
 fn attempt(
     mesh: &Mesh,
     opts: &UnfoldOptions,
+    rules: &DesignRules,
     weights: Vec<f64>,
 ) -> Result<(Sheet, UnfoldStats), UnfoldError> {
     let in_tree = tree::spanning_forest(mesh, &weights);
     let mut w = Work {
         mesh,
         opts,
+        rules,
         in_tree,
         extra: vec![0.0; mesh.edges.len()],
         weights,
@@ -784,7 +788,7 @@ fn attempt(
                     length: h.length,
                     needed: need,
                     angle: mesh.bend_angle(h.edge).to_degrees(),
-                    scale: required_scale(mesh, &w.in_tree, opts),
+                    scale: required_scale(mesh, &w.in_tree, opts, rules),
                 });
             }
         }
@@ -866,7 +870,9 @@ mod tests {
     use crate::testmesh;
 
     fn sheet_of(mesh: &Mesh, opts: &UnfoldOptions) -> Sheet {
-        unfold(mesh, opts).expect("unfolds").0
+        unfold(mesh, opts, &crate::rules::DesignRules::default())
+            .expect("unfolds")
+            .0
     }
 
     /// Distance from `p` to the line through `a` and `b`.
@@ -908,8 +914,8 @@ mod tests {
                             let pb = layout::thickness_pullback(
                                 &mesh,
                                 e,
-                                opts.board_thickness,
-                                opts.outline_tolerance,
+                                DesignRules::default().board_thickness,
+                                DesignRules::default().outline_tolerance,
                             );
                             pulled += (pb > opts.fab_margin) as usize;
                             opts.fab_margin.max(pb) + extra(e)
@@ -1004,7 +1010,7 @@ mod tests {
             ..UnfoldOptions::default()
         };
         assert!(matches!(
-            unfold(&mesh, &opts),
+            unfold(&mesh, &opts, &crate::rules::DesignRules::default()),
             Err(UnfoldError::NoSuchFace {
                 face: 20,
                 faces: 20
@@ -1016,7 +1022,11 @@ mod tests {
     #[test]
     fn too_small_names_a_scale_that_fixes_it() {
         let mesh = testmesh::regular_tetrahedron(12.0);
-        let scale = match unfold(&mesh, &UnfoldOptions::default()) {
+        let scale = match unfold(
+            &mesh,
+            &UnfoldOptions::default(),
+            &crate::rules::DesignRules::default(),
+        ) {
             Err(UnfoldError::HingeTooShort { scale, .. })
             | Err(UnfoldError::FaceTooSmall { scale, .. }) => scale,
             other => panic!("expected too short / too small, got {other:?}"),
@@ -1041,7 +1051,11 @@ mod tests {
         assert!(b.min.x - a.max.x >= 10.0, "patches 10 mm apart at least");
         let big = testmesh::cube(2500.0);
         assert!(matches!(
-            unfold(&big, &UnfoldOptions::default()),
+            unfold(
+                &big,
+                &UnfoldOptions::default(),
+                &crate::rules::DesignRules::default()
+            ),
             Err(UnfoldError::TooLarge { .. })
         ));
     }

@@ -16,18 +16,18 @@ pub enum Owner {
 }
 
 #[derive(Clone, Debug)]
-pub struct Piece {
+pub struct SheetPiece {
     pub owner: Owner,
     pub poly: Vec<DVec2>,
     pub aabb: Aabb,
 }
 
 /// The pieces of a laid-out component.
-pub fn pieces(c: &Component, spec: &HingeSpec) -> Vec<Piece> {
+pub fn pieces(c: &Component, spec: &HingeSpec) -> Vec<SheetPiece> {
     let mut out = Vec::new();
     for f in &c.faces {
         let poly = f.trimmed.to_vec();
-        out.push(Piece {
+        out.push(SheetPiece {
             owner: Owner::Face(f.face),
             aabb: Aabb::of(&poly),
             poly,
@@ -39,7 +39,7 @@ pub fn pieces(c: &Component, spec: &HingeSpec) -> Vec<Piece> {
             .into_iter()
             .map(|p| h.to_sheet(p))
             .collect();
-        out.push(Piece {
+        out.push(SheetPiece {
             owner: Owner::Hinge(h.edge, h.parent, h.child),
             aabb: Aabb::of(&poly),
             poly,
@@ -60,7 +60,7 @@ fn attached(a: Owner, b: Owner, hinged: &dyn Fn(usize, usize) -> bool) -> bool {
 
 /// Pairs of pieces closer than `gap` that no hinge joins, as `(i, j)` indices with `i < j`,
 /// sorted.
-pub fn conflicts(pcs: &[Piece], gap: f64, c: &Component) -> Vec<(usize, usize)> {
+pub fn conflicts(pcs: &[SheetPiece], gap: f64, c: &Component) -> Vec<(usize, usize)> {
     let pairs: std::collections::HashSet<(usize, usize)> = c
         .hinges
         .iter()

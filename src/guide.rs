@@ -7,9 +7,8 @@ use glam::DVec2;
 use crate::board::{Board, Note};
 use crate::error::Error;
 use crate::mesh::Mesh;
-use crate::pipeline::Design;
 use crate::support::{Channel, FaceLabel, Pocket, Support};
-use crate::unfold::{Placed, Sheet};
+use crate::unfold::{PlacedFace, Sheet};
 
 /// Height of the face numbers on the bottom silkscreen, mm (the LED runs below them keep
 /// their 1 mm).
@@ -24,7 +23,7 @@ pub fn face_number(face: usize) -> String {
 /// The bottom-silkscreen label of face `f`: its number, then `runs` (the LEDs it carries,
 /// one run a line; empty for none), at the trimmed triangle's centroid, upright in the
 /// sheet (mirrored, as bottom text is).
-pub fn face_note(f: &Placed, runs: &str) -> Note {
+pub fn face_note(f: &PlacedFace, runs: &str) -> Note {
     let c = (f.trimmed[0] + f.trimmed[1] + f.trimmed[2]) / 3.0;
     let text = if runs.is_empty() {
         face_number(f.face)
@@ -66,38 +65,36 @@ pub fn face_labels(mesh: &Mesh, sheet: &Sheet) -> Vec<FaceLabel> {
 }
 
 /// The pocket under every patch's connector: its pins where the written board has them
-/// (the `J` footprint's pads, folded onto the connector face), each pin's pad size, and the
-/// depth its pins and solder reach behind the board (the connector's module data).
-pub fn pockets(d: &Design, board_thickness: f64) -> Result<Vec<Pocket>, Error> {
-    let Some(c) = &d.circuit else {
-        return Ok(Vec::new());
-    };
-    let connector = crate::circuit::module::builtin("connector")
-        .ok_or_else(|| Error::Internal("built-in connector module missing".into()))?;
-    let tail = (connector.parts.iter())
-        .find_map(|p| p.tail.as_ref())
-        .ok_or_else(|| Error::Internal("the connector's module data has no pin tail".into()))?;
+/// (the connector footprint's pads, folded onto the connector face), each pin's pad size,
+/// and `depth`, how far its pins and solder reach behind the board. `connectors` gives each
+/// connector's face and reference (`J1`, …); one the board does not carry (`--place-only`)
+/// gets no pocket.
+pub fn pockets(
+    mesh: &Mesh,
+    sheet: &Sheet,
+    board: &Board,
+    connectors: &[(usize, String)],
+    depth: f64,
+) -> Result<Vec<Pocket>, Error> {
     let mut out = Vec::new();
-    for l in c.layouts.iter().filter(|l| l.connector.is_some()) {
-        let (pi, _) = d.sheet.face_at[l.face];
-        let reference = format!("J{}", pi + 1);
-        let Some(fp) = d.board.footprints.iter().find(|f| f.reference == reference) else {
+    for (face, reference) in connectors {
+        let Some(fp) = board.footprints.iter().find(|f| &f.reference == reference) else {
             continue; // --place-only: nothing was assembled
         };
         let lib = crate::kicad::footprint::get(&fp.footprint)
             .ok_or_else(|| Error::Internal(format!("no footprint {}", fp.footprint)))?;
         let pins = crate::kicad::footprint::pad_positions(lib, fp.at, fp.angle)
             .into_iter()
-            .map(|(_, p)| d.sheet.to_mesh(&d.mesh, l.face, p))
+            .map(|(_, p)| sheet.to_mesh(mesh, *face, p))
             .collect();
         let pad = (lib.pads.iter())
             .map(|p| p.size.max_element())
             .fold(0.0, f64::max);
         out.push(Pocket {
-            face: l.face,
+            face: *face,
             pins,
             pad,
-            depth: tail.behind_board(board_thickness),
+            depth,
         });
     }
     Ok(out)
@@ -172,8 +169,12 @@ mod tests {
     #[test]
     fn fold_order_lists_every_hinge_parent_before_child() {
         let mesh = crate::testmesh::icosahedron(35.0);
-        let (sheet, _) =
-            crate::unfold::unfold(&mesh, &crate::unfold::UnfoldOptions::default()).unwrap();
+        let (sheet, _) = crate::unfold::unfold(
+            &mesh,
+            &crate::unfold::UnfoldOptions::default(),
+            &crate::rules::DesignRules::default(),
+        )
+        .unwrap();
         let text = fold_order(&mesh, &sheet, None);
         let mut glued = vec![sheet.patches[0].root];
         let mut n = 0;

@@ -82,22 +82,22 @@ pub struct Transform {
 
 /// A rigid map `p ↦ r·p + t` (r a proper rotation).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Rigid {
+pub struct Rigid3 {
     pub r: DMat3,
     pub t: DVec3,
 }
 
-impl Rigid {
-    pub const IDENTITY: Rigid = Rigid {
+impl Rigid3 {
+    pub const IDENTITY: Rigid3 = Rigid3 {
         r: DMat3::IDENTITY,
         t: DVec3::ZERO,
     };
 
     /// The rotation by `deg` degrees (right-handed) about the line through `centre` along
     /// `axis` (unit length).
-    pub fn about(axis: DVec3, deg: f64, centre: DVec3) -> Rigid {
+    pub fn about(axis: DVec3, deg: f64, centre: DVec3) -> Rigid3 {
         let r = DMat3::from_axis_angle(axis, deg.to_radians());
-        Rigid {
+        Rigid3 {
             r,
             t: centre - r * centre,
         }
@@ -121,7 +121,7 @@ fn finite(v: &[f64]) -> bool {
 
 impl Transform {
     /// The rigid map this transform describes, or what is wrong with it.
-    pub fn rigid(&self) -> Result<Rigid, String> {
+    pub fn rigid(&self) -> Result<Rigid3, String> {
         if let Some(m) = &self.matrix {
             if self.rotate_axis.is_some()
                 || self.rotate_deg.is_some()
@@ -151,7 +151,7 @@ impl Transform {
                     r.determinant()
                 ));
             }
-            return Ok(Rigid {
+            return Ok(Rigid3 {
                 r,
                 t: DVec3::new(m[0][3], m[1][3], m[2][3]),
             });
@@ -168,14 +168,14 @@ impl Transform {
                 if !a.is_finite() || a.length() < 1e-12 {
                     return Err(format!("rotate_axis {:?} is not a direction", a.to_array()));
                 }
-                Rigid::about(a.normalize(), deg, centre)
+                Rigid3::about(a.normalize(), deg, centre)
             }
             None if deg != 0.0 => {
                 return Err("rotate_deg needs a rotate_axis".into());
             }
-            None => Rigid::IDENTITY,
+            None => Rigid3::IDENTITY,
         };
-        Ok(Rigid {
+        Ok(Rigid3 {
             r: rot.r,
             t: rot.t + translate,
         })
@@ -219,9 +219,9 @@ pub fn is_assembly(text: &str) -> bool {
 /// A part as the union places it: its map (LEDs in chain order, indices 0..n−1), where it
 /// goes, and its channel.
 #[derive(Clone, Copy, Debug)]
-pub struct Placed<'a> {
+pub struct PlacedMap<'a> {
     pub map: &'a LedMapFile,
-    pub at: Rigid,
+    pub at: Rigid3,
     pub channel: usize,
 }
 
@@ -273,7 +273,7 @@ pub fn boundary_vertices(mesh: &MapMesh) -> Vec<bool> {
 
 /// Joins the parts into one map (see the module docs). The parts' LEDs must be in chain
 /// order with indices 0..n−1 (as `crate::light::map` validates them).
-pub fn union(parts: &[Placed]) -> Result<Union, String> {
+pub fn union(parts: &[PlacedMap]) -> Result<Union, String> {
     let first = parts.first().ok_or("the assembly lists no parts")?;
     let mut out = LedMapFile {
         format: super::FORMAT.into(),
@@ -416,7 +416,7 @@ mod tests {
         assert!(mirror.rigid().unwrap_err().contains("determinant"));
         let no_axis: Transform = serde_json::from_str(r#"{"rotate_deg":10}"#).unwrap();
         assert!(no_axis.rigid().unwrap_err().contains("rotate_axis"));
-        assert_eq!(Transform::default().rigid().unwrap(), Rigid::IDENTITY);
+        assert_eq!(Transform::default().rigid().unwrap(), Rigid3::IDENTITY);
         assert!(serde_json::from_str::<Transform>(r#"{"rotate":[1,0,0]}"#).is_err());
     }
 
@@ -439,14 +439,14 @@ mod tests {
     }
 
     /// The union of `a` where it is and `b` moved by `at` on `channel` (`a` on channel 0).
-    fn pair(a: &LedMapFile, b: &LedMapFile, at: Rigid, channel: usize) -> Result<Union, String> {
+    fn pair(a: &LedMapFile, b: &LedMapFile, at: Rigid3, channel: usize) -> Result<Union, String> {
         union(&[
-            Placed {
+            PlacedMap {
                 map: a,
-                at: Rigid::IDENTITY,
+                at: Rigid3::IDENTITY,
                 channel: 0,
             },
-            Placed {
+            PlacedMap {
                 map: b,
                 at,
                 channel,
@@ -459,7 +459,7 @@ mod tests {
         // two squares side by side: the second is the first moved 10 mm along x, so they
         // share an edge (two vertices) and the union has 6 vertices, not 8
         let a = square(0.0, 1.5);
-        let moved = Rigid {
+        let moved = Rigid3 {
             r: DMat3::IDENTITY,
             t: DVec3::new(10.0, 0.0, 0.0),
         };
@@ -483,7 +483,7 @@ mod tests {
         assert_eq!(u.parts[1].leds, 2..4);
         assert_eq!(u.parts[1].channel, 1);
         // apart by more than the tolerance: no join
-        let apart = Rigid {
+        let apart = Rigid3 {
             r: DMat3::IDENTITY,
             t: DVec3::new(10.0 + 2.0 * SEAM_TOLERANCE_MM, 0.0, 0.0),
         };

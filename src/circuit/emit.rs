@@ -1,12 +1,12 @@
-//! Local to global: walks each patch's hinge tree in the chain's order (the contour walk),
+//! The board emitter, local to global: walks each patch's hinge tree in the chain's order (the contour walk),
 //! numbers the LEDs and data nets, instantiates modules and the connector, lays the hinge
 //! copper, and adds the per-face vcc (F.Cu) and gnd (B.Cu) pours.
 
 use std::collections::BTreeMap;
 
 use glam::DVec2;
-use serde::Serialize;
 
+use super::Led;
 use super::chain::{FaceTask, Outside};
 use super::module::{Module, Roles};
 use super::order::Item;
@@ -14,23 +14,8 @@ use super::place::Rect;
 use super::solve::FaceLayout;
 use crate::board::{Board, CopperLayer, Track, Zone};
 use crate::hinge::{End, HingeNet, HingeSpec};
+use crate::rules::DesignRules;
 use crate::unfold::{Patch, Sheet};
-
-/// One LED in chain order.
-#[derive(Clone, Debug, Serialize, PartialEq)]
-pub struct Led {
-    pub index: usize,
-    pub patch: usize,
-    pub face: usize,
-    pub reference: String,
-    /// Module centre on the sheet (mm, y up) and its angle (degrees, CCW).
-    pub at: [f64; 2],
-    pub angle: f64,
-    /// Centre of the LED itself (the light source) on the sheet.
-    pub light: [f64; 2],
-    /// Current of each colour channel at full brightness (mA), from the module data.
-    pub channel_ma: Option<[f64; 3]>,
-}
 
 /// Silkscreen gap between a connector pin label and the pad it names.
 const LABEL_GAP: f64 = 0.3;
@@ -81,7 +66,7 @@ impl Walk<'_> {
             }
             let link = &lay.links[k];
             if link.len() >= 2 {
-                let mut path = crate::path::Path::new(link[0]);
+                let mut path = crate::path::ArcPath::new(link[0]);
                 for &p in &link[1..] {
                     path.steps.push(crate::path::Step { mid: None, end: p });
                 }
@@ -136,20 +121,22 @@ impl Walk<'_> {
     }
 }
 
-pub struct Assembly {
+/// What the emitter adds besides the board's items: the LEDs in chain order.
+pub struct Emitted {
     pub leds: Vec<Led>,
 }
 
 /// Adds modules, connectors, traces, hinge copper and pours to `board`.
-pub fn assemble(
+pub fn emit(
     board: &mut Board,
     sheet: &Sheet,
     spec: &HingeSpec,
+    rules: &DesignRules,
     tasks: &[FaceTask],
     layouts: &[FaceLayout],
     module: &Module,
     connector: &Module,
-) -> Assembly {
+) -> Emitted {
     let tmap: BTreeMap<usize, &FaceTask> = tasks.iter().map(|t| (t.face, t)).collect();
     let lmap: BTreeMap<usize, &FaceLayout> = layouts.iter().map(|l| (l.face, l)).collect();
     let mut leds = Vec::new();
@@ -178,7 +165,7 @@ pub fn assemble(
             board,
             hinge_nets: std::mem::take(&mut hinge_nets),
             patch: pi,
-            trace_width: spec.rules.trace_width,
+            trace_width: rules.trace_width,
         };
         w.face(root);
         net = w.net;
@@ -195,7 +182,7 @@ pub fn assemble(
             add_connector(board, connector, c, &roles, pi, tmap[&root].trimmed);
         }
         net += 1;
-        add_hinge_copper(board, spec, p, pi, &hinge_nets);
+        add_hinge_copper(board, spec, rules, p, pi, &hinge_nets);
         let mut cable = Vec::new();
         if pi > 0 {
             cable.push(format!("{} DIN <- {} DOUT", refs[pi], refs[pi - 1]));
@@ -206,7 +193,7 @@ pub fn assemble(
         add_face_labels(board, p, &leds, &cable);
         add_pours(board, p, pi);
     }
-    Assembly { leds }
+    Emitted { leds }
 }
 
 /// The connector of patch `pi` (at rectangle `c` on the root face `root_face`) with its pin
@@ -264,13 +251,14 @@ fn add_connector(
 fn add_hinge_copper(
     board: &mut Board,
     spec: &HingeSpec,
+    rules: &DesignRules,
     p: &Patch,
     pi: usize,
     hinge_nets: &BTreeMap<(usize, u8), String>,
 ) {
     let (vcc, gnd) = power_nets(pi);
     for h in &p.hinges {
-        for t in spec.copper(h.kind, h.length) {
+        for t in spec.copper(rules, h.kind, h.length) {
             let netname = match t.net {
                 HingeNet::Vcc => vcc.clone(),
                 HingeNet::Gnd => gnd.clone(),
@@ -290,7 +278,7 @@ fn add_hinge_copper(
 }
 
 /// Bottom silkscreen: every face of patch `p` gets its number (the one engraved on the
-/// support, [`crate::assembly::face_note`]) and the LEDs it carries in chain order, as
+/// support, [`crate::guide::face_note`]) and the LEDs it carries in chain order, as
 /// contiguous runs of chain indices (the chain visits a face once per sub-chain), so a folded
 /// board can be checked against the LED map. The root face also says where its connector's
 /// cable goes (`cable`, empty on a one-patch board).
@@ -321,7 +309,7 @@ fn add_face_labels(board: &mut Board, p: &Patch, leds: &[Led], cable: &[String])
             .chain(cable.iter().cloned())
             .collect::<Vec<_>>()
             .join("\n");
-        board.silk_bottom.push(crate::assembly::face_note(f, &text));
+        board.silk_bottom.push(crate::guide::face_note(f, &text));
     }
 }
 

@@ -9,7 +9,7 @@ use std::path::{Component, Path, PathBuf};
 use super::LightError;
 use super::map::LedMap;
 use crate::error::exit;
-use crate::ledmap::assembly;
+use crate::ledmap::object;
 use crate::ledmap::ring::{self, Channels, RingOptions};
 
 /// Command line of `pcbend assemble`.
@@ -165,7 +165,7 @@ pub fn run(a: &AssembleArgs) -> Result<String, LightError> {
         msg,
     };
     let text = std::fs::read(&a.map).map_err(|e| input(e.to_string()))?;
-    if assembly::is_assembly(&String::from_utf8_lossy(&text)) {
+    if object::is_assembly(&String::from_utf8_lossy(&text)) {
         return Err(input(
             "this is an assembly: pass the LED map of one tile (NAME.leds.json)".into(),
         ));
@@ -233,7 +233,7 @@ pub fn run(a: &AssembleArgs) -> Result<String, LightError> {
         ),
         None => format!(
             "  joins: none (no boundary loop of a copy lies on one of the next within {} mm; the tile has {} boundary loops)\n",
-            assembly::SEAM_TOLERANCE_MM,
+            object::SEAM_TOLERANCE_MM,
             r.loops.len()
         ),
     };

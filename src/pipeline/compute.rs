@@ -1,0 +1,145 @@
+//! Everything a run computes, nothing written: unfold and proofs, the circuit (with the
+//! connector re-root rule), the zone fills, patch boards and panel, the support solid and
+//! the diffuser.
+
+use std::time::Instant;
+
+use crate::board::Board;
+use crate::error::Error;
+use crate::mesh::Mesh;
+use crate::support::{Support, SupportHinge, SupportOptions};
+
+use super::config::{connector_module, diffuser_without_modules, load_module};
+use super::{Config, Design, design, reroot, warnings};
+
+/// Wall-clock seconds of the compute stages, for the report.
+#[derive(Clone, Debug, Default)]
+pub struct StageSeconds {
+    pub unfold: f64,
+    pub circuit: f64,
+    pub fill: f64,
+    pub support: f64,
+}
+
+/// Everything a run computes, nothing written: unfold + proofs, the circuit (with the
+/// connector re-root rule), the zone fills, the support solid. Warnings collect what the
+/// user should know.
+pub fn compute(
+    mesh: Mesh,
+    name: &str,
+    cfg: &Config,
+    warnings: &mut Vec<String>,
+) -> Result<(Design, Option<Support>, StageSeconds), Error> {
+    let mut secs = StageSeconds::default();
+    let t = Instant::now();
+    let mut d = design(mesh, name, cfg)?;
+    secs.unfold = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    if !cfg.outline_only {
+        d = reroot::circuit_or_reroot(d, name, cfg, warnings)?;
+    }
+    if d.circuit.is_none() {
+        crate::guide::number_faces(&mut d.board, &d.sheet);
+    }
+    secs.circuit = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    d.board.zone_fills = crate::fill::fill_zones(&d.board, &cfg.rules);
+    secs.fill = t.elapsed().as_secs_f64();
+    d.patch_boards = crate::patches::split(&d.board, &d.sheet);
+    if cfg.panel {
+        d.panel = Some(panel_of(&d, name, cfg)?);
+    }
+    warnings.extend(warnings::of_design(&d));
+    let t = Instant::now();
+    let support = match &cfg.support {
+        Some(_) => {
+            let s = build_support(&d, cfg)?;
+            warnings.extend(s.warnings.iter().cloned());
+            Some(s)
+        }
+        None => None,
+    };
+    secs.support = t.elapsed().as_secs_f64();
+    Ok((d, support, secs))
+}
+
+/// The fab panel of a design's patch boards (of its one board when it has one patch).
+fn panel_of(d: &Design, name: &str, cfg: &Config) -> Result<crate::panel::Panel, Error> {
+    let boards: Vec<&Board> = if d.patch_boards.is_empty() {
+        vec![&d.board]
+    } else {
+        d.patch_boards.iter().map(|p| &p.board).collect()
+    };
+    let name = format!("{name}-panel");
+    Ok(crate::panel::build(&boards, &name, &cfg.rules)?)
+}
+
+/// The chamfered support of the design's mesh (every hinge edge bevelled by its rigid width),
+/// with every face's number engraved and a pocket under each connector.
+fn build_support(d: &Design, cfg: &Config) -> Result<Support, Error> {
+    let hinges: Vec<SupportHinge> = (d.sheet.patches.iter())
+        .flat_map(|p| &p.hinges)
+        .map(|h| SupportHinge {
+            edge: h.edge,
+            rigid_width: cfg.unfold.hinge.rigid_width(h.kind),
+        })
+        .collect();
+    let opts = SupportOptions {
+        thickness: cfg.support_thickness,
+        shell: cfg.support_shell,
+        labels: crate::guide::face_labels(&d.mesh, &d.sheet),
+        pockets: pockets(d, cfg)?,
+        ..SupportOptions::default()
+    };
+    Ok(crate::support::build_assembly_support(
+        &d.mesh, &hinges, &opts,
+    )?)
+}
+
+/// The connector pockets of the support: every connector the circuit placed, with the
+/// depth the connector's pins and solder reach behind a board of the rules' thickness.
+fn pockets(d: &Design, cfg: &Config) -> Result<Vec<crate::support::Pocket>, Error> {
+    let Some(c) = &d.circuit else {
+        return Ok(Vec::new());
+    };
+    let connector = connector_module()?;
+    let tail = (connector.parts.iter())
+        .find_map(|p| p.tail.as_ref())
+        .ok_or_else(|| Error::Internal("the connector's module data has no pin tail".into()))?;
+    let connectors: Vec<(usize, String)> = (c.layouts.iter())
+        .filter(|l| l.connector.is_some())
+        .map(|l| (l.face, connector.reference(d.sheet.face_at[l.face].0 + 1)))
+        .collect();
+    crate::guide::pockets(
+        &d.mesh,
+        &d.sheet,
+        &d.board,
+        &connectors,
+        tail.behind_board(cfg.rules.board_thickness),
+    )
+}
+
+/// The light diffuser of a computed design when `--diffuser` asked for one (its housings
+/// over the design's modules, its plates and strips on the design's faces and hinges).
+pub fn build_diffuser(
+    d: &Design,
+    cfg: &Config,
+) -> Result<Option<crate::diffuser::Diffuser>, Error> {
+    if cfg.diffuser.is_none() {
+        return Ok(None);
+    }
+    let Some(c) = &d.circuit else {
+        return Err(diffuser_without_modules());
+    };
+    crate::diffuser::build(
+        &d.mesh,
+        &d.sheet,
+        &cfg.unfold.hinge,
+        &c.layouts,
+        &load_module(&cfg.module)?,
+        &connector_module()?,
+        &cfg.diffuser_options,
+        cfg.rules.board_thickness,
+    )
+    .map(Some)
+}

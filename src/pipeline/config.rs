@@ -1,0 +1,161 @@
+//! What a run is asked to do ([`Config`], the CLI's defaults) and the checks on it that need
+//! no geometry, run before anything is computed or written.
+
+use std::path::PathBuf;
+
+use crate::circuit::module::{self, Module};
+use crate::circuit::solve::SolveOptions;
+use crate::diffuser::DiffuserOptions;
+use crate::error::Error;
+use crate::rules::DesignRules;
+use crate::support::SupportOptions;
+use crate::unfold::UnfoldOptions;
+
+#[derive(Clone, Debug)]
+pub struct Config {
+    pub input: PathBuf,
+    pub output: PathBuf,
+    pub scale: f64,
+    pub auto_scale: bool,
+    /// The run's one set of design rules (`--rules`): every stage, the board, its
+    /// `.kicad_pro`, the panel and the fab notes read this value.
+    pub rules: DesignRules,
+    pub unfold: UnfoldOptions,
+    pub support: Option<PathBuf>,
+    pub support_thickness: f64,
+    /// Hollow a closed support with this wall (mm); None = solid.
+    pub support_shell: Option<f64>,
+    pub report: Option<PathBuf>,
+    pub dump_stages: Option<PathBuf>,
+    pub drc: bool,
+    /// Write the fabrication package (Gerbers, drill, zip, BOM, CPL) into this folder.
+    pub fab: Option<PathBuf>,
+    /// Put the LEDs on the other side of an open surface.
+    pub flip: bool,
+    /// `small`, `big` or a path to a module JSON file.
+    pub module: String,
+    pub solve: SolveOptions,
+    /// Write only the foldable outline (no LEDs, no copper).
+    pub outline_only: bool,
+    /// Show a progress bar on a terminal.
+    pub progress: bool,
+    /// Write the printable light diffuser (binary STL) here.
+    pub diffuser: Option<PathBuf>,
+    pub diffuser_options: DiffuserOptions,
+    /// Also write the fab panel `NAME-panel.kicad_pcb` (rails, tabs, mouse bites, tooling
+    /// holes, fiducials) holding every patch board.
+    pub panel: bool,
+}
+
+/// The CLI's defaults (its `--help` shows these): no input yet, `board.kicad_pcb`.
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            input: PathBuf::new(),
+            output: PathBuf::from("board.kicad_pcb"),
+            scale: 1.0,
+            auto_scale: false,
+            rules: DesignRules::default(),
+            unfold: UnfoldOptions::default(),
+            support: None,
+            support_thickness: SupportOptions::default().thickness,
+            support_shell: None,
+            report: None,
+            dump_stages: None,
+            drc: false,
+            fab: None,
+            flip: false,
+            module: "small".into(),
+            solve: SolveOptions::default(),
+            outline_only: false,
+            progress: false,
+            diffuser: None,
+            diffuser_options: DiffuserOptions::default(),
+            panel: false,
+        }
+    }
+}
+
+impl Config {
+    pub fn new(input: PathBuf, output: PathBuf) -> Config {
+        Config {
+            input,
+            output,
+            ..Config::default()
+        }
+    }
+
+    /// The base name of every output: the board file's stem.
+    pub(crate) fn name(&self) -> String {
+        (self.output.file_stem())
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "board".into())
+    }
+}
+
+/// Checks the options that need no geometry, before anything runs or is written.
+pub fn check_options(cfg: &Config) -> Result<(), Error> {
+    cfg.rules.validate()?;
+    cfg.unfold
+        .hinge
+        .check(&cfg.rules)
+        .map_err(|e| Error::Options(format!("design rules: {e}")))?;
+    if !(cfg.support_thickness.is_finite() && cfg.support_thickness > 0.0) {
+        return Err(Error::Options(format!(
+            "--support-thickness must be a positive number of mm, got {}",
+            cfg.support_thickness
+        )));
+    }
+    if let Some(w) = cfg.support_shell {
+        if !(w.is_finite() && w > 0.0) {
+            return Err(Error::Options(format!(
+                "--support-shell must be a positive number of mm, got {w}"
+            )));
+        }
+        if cfg.support.is_none() {
+            return Err(Error::Options(
+                "--support-shell hollows the support: it needs --support FILE.stl".into(),
+            ));
+        }
+    }
+    if let Some(sp) = cfg.solve.spacing
+        && !(sp.is_finite() && sp > 0.0 && sp < 1000.0)
+    {
+        return Err(Error::Options(format!(
+            "--spacing must be a positive number of mm, got {sp}"
+        )));
+    }
+    if !cfg.outline_only {
+        let m = load_module(&cfg.module)?;
+        if cfg.diffuser.is_some() {
+            cfg.diffuser_options.validate(&m).map_err(Error::Options)?;
+        }
+    } else if cfg.diffuser.is_some() {
+        return Err(diffuser_without_modules());
+    }
+    if (cfg.drc || cfg.fab.is_some()) && crate::kicad::cli::find().is_none() {
+        return Err(crate::kicad::cli::CliError::NotInstalled.into());
+    }
+    crate::kicad::check_board_name(&cfg.output)?;
+    Ok(())
+}
+
+/// Loads the module named by `--module` (built-in name or JSON file).
+pub fn load_module(name: &str) -> Result<Module, Error> {
+    if let Some(m) = module::builtin(name) {
+        return Ok(m);
+    }
+    module::load(std::path::Path::new(name))
+        .map_err(|e| Error::Options(format!("--module {name}: {e}")))
+}
+
+/// The built-in connector module (one per patch, `J1`, `J2`, …).
+pub(crate) fn connector_module() -> Result<Module, Error> {
+    module::builtin("connector")
+        .ok_or_else(|| Error::Internal("built-in connector module missing".into()))
+}
+
+/// `--diffuser` on a board without LED modules (`--outline-only`): nothing to house.
+pub(crate) fn diffuser_without_modules() -> Error {
+    Error::Options("--diffuser houses the LED modules: it cannot go with --outline-only".into())
+}

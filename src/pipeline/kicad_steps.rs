@@ -1,0 +1,92 @@
+//! The steps that run KiCad on the written boards: `--drc` on every board the run wrote,
+//! `--fab` packages, and the run's failure when a checked board is not clean.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use crate::error::Error;
+use crate::report::Report;
+use crate::support::Support;
+
+use super::outputs::written_boards;
+use super::{Config, Design};
+
+/// `--drc`: `kicad-cli pcb drc` on every written board; the results go into the report, in
+/// `written_boards` order: the combined board, the patch boards, the panel.
+pub(crate) fn drc(d: &Design, cfg: &Config, rep: &mut Report) -> Result<(), Error> {
+    if !cfg.drc {
+        return Ok(());
+    }
+    let t = Instant::now();
+    let mut results = (written_boards(d, cfg).iter())
+        .map(|w| crate::kicad::cli::drc(&w.path))
+        .collect::<Result<Vec<_>, _>>()?
+        .into_iter();
+    rep.drc = results.next();
+    for r in &mut rep.patch_boards {
+        r.drc = results.next();
+    }
+    if let Some(p) = &mut rep.panel {
+        p.drc = results.next();
+    }
+    rep.seconds.drc = t.elapsed().as_secs_f64();
+    Ok(())
+}
+
+/// `--fab DIR`: the fabrication package of every written board, with the fold-order hint
+/// (and, for the panel, its order note) in the order notes.
+pub(crate) fn fab(
+    d: &Design,
+    cfg: &Config,
+    support: Option<&Support>,
+    rep: &mut Report,
+) -> Result<(), Error> {
+    let Some(dir) = &cfg.fab else {
+        return Ok(());
+    };
+    let t = Instant::now();
+    let hint = crate::guide::fold_order(&d.mesh, &d.sheet, support);
+    let panel_note = (d.panel.as_ref()).map(|p| crate::panel::order_note(p) + &hint);
+    let mut files = Vec::new();
+    for (i, w) in written_boards(d, cfg).iter().enumerate() {
+        // the combined board's package in DIR, every other board's in a folder of its own
+        // (their Gerbers share the prefix)
+        let sub = if i == 0 {
+            dir.clone()
+        } else {
+            dir.join(&w.board.name)
+        };
+        let note = if w.panel { panel_note.as_deref() } else { None };
+        files.extend(crate::fab::write_package(
+            &w.path,
+            w.board,
+            &cfg.rules,
+            note.unwrap_or(&hint),
+            &sub,
+        )?);
+    }
+    rep.outputs
+        .extend(files.iter().map(|p| p.display().to_string()));
+    rep.seconds.fab = t.elapsed().as_secs_f64();
+    Ok(())
+}
+
+/// The run fails (exit 8) when any board DRC checked has violations or unconnected items;
+/// the error names the first such board's report.
+pub(crate) fn fail_unless_clean(rep: &Report, cfg: &Config) -> Result<(), Error> {
+    let combined = rep.drc.iter().map(|d| (d, cfg.output.clone()));
+    let patches = (rep.patch_boards.iter())
+        .filter_map(|b| b.drc.as_ref().map(|d| (d, PathBuf::from(&b.file))));
+    let panel =
+        (rep.panel.iter()).filter_map(|p| p.drc.as_ref().map(|d| (d, PathBuf::from(&p.file))));
+    for (d, board) in combined.chain(patches).chain(panel) {
+        if d.violations + d.unconnected > 0 {
+            return Err(Error::DrcFailed {
+                violations: d.violations,
+                unconnected: d.unconnected,
+                report: board.with_extension("drc.json").display().to_string(),
+            });
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,103 @@
+//! The files a run writes (besides the report and the fab package) and the list of boards
+//! among them that writing, DRC and the fab packages all go by.
+
+use std::path::{Path, PathBuf};
+
+use crate::board::Board;
+use crate::circuit::Led;
+use crate::diffuser::Diffuser;
+use crate::error::Error;
+use crate::output::OutFile;
+use crate::support::TriMesh;
+
+use super::{Config, Design};
+
+/// A board a run writes and its file.
+pub(crate) struct WrittenBoard<'a> {
+    pub board: &'a Board,
+    pub path: PathBuf,
+    /// The fab panel (its order notes say so).
+    pub panel: bool,
+}
+
+/// Every board a run writes, in this order: the combined board, one per patch
+/// (`NAME-pK`), the panel (`NAME-panel`). Writing, DRC and the fab packages all go by it.
+pub(crate) fn written_boards<'a>(d: &'a Design, cfg: &Config) -> Vec<WrittenBoard<'a>> {
+    let mut out = vec![WrittenBoard {
+        board: &d.board,
+        path: cfg.output.clone(),
+        panel: false,
+    }];
+    out.extend(d.patch_boards.iter().map(|pb| WrittenBoard {
+        board: &pb.board,
+        path: crate::patches::board_path(&cfg.output, pb.patch),
+        panel: false,
+    }));
+    out.extend(d.panel.iter().map(|p| WrittenBoard {
+        board: &p.board,
+        path: crate::panel::board_path(&cfg.output),
+        panel: true,
+    }));
+    out
+}
+
+/// Every file a run writes besides the report and the fab package, in the order the report
+/// lists them: the footprint library (boards with parts), the board and its project, the
+/// support STL, the diffuser STL, the LED map, the debugging drawings. They are written
+/// together, all or nothing ([`crate::output::write_all`]). An LED map left from an earlier
+/// run beside a board that has no LEDs now is removed: it would describe LEDs that are not
+/// there.
+pub(crate) fn files(
+    d: &Design,
+    cfg: &Config,
+    support: Option<&TriMesh>,
+    diffuser: Option<&Diffuser>,
+    name: &str,
+) -> Result<Vec<OutFile>, Error> {
+    let leds: &[Led] = d.circuit.as_ref().map_or(&[], |c| &c.leds);
+    let mut files = Vec::new();
+    if !d.board.footprints.is_empty() {
+        let dir = (cfg.output.parent())
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        files.extend(crate::kicad::footprint::library_files(dir));
+    }
+    for w in written_boards(d, cfg) {
+        files.extend(crate::kicad::board_files(
+            w.board,
+            &w.path,
+            &cfg.rules,
+            &cfg.unfold.hinge,
+        )?);
+    }
+    if let (Some(path), Some(m)) = (&cfg.support, support) {
+        let data = crate::support::stl_bytes(m, name).map_err(Error::Internal)?;
+        files.push((path.clone(), data));
+    }
+    if let (Some(path), Some(df)) = (&cfg.diffuser, diffuser) {
+        let data = crate::support::stl_bytes_titled(&df.mesh, &format!("pcbend diffuser {name}"))
+            .map_err(Error::Internal)?;
+        files.push((path.clone(), data));
+    }
+    let stem = cfg.output.with_extension("");
+    let j = PathBuf::from(format!("{}.leds.json", stem.display()));
+    let c = PathBuf::from(format!("{}.leds.csv", stem.display()));
+    if leds.is_empty() {
+        for p in [&j, &c] {
+            let _ = std::fs::remove_file(p);
+        }
+    } else {
+        let limit = (d.circuit.as_ref())
+            .and_then(|c| c.power.as_ref())
+            .map(|p| p.limit_a);
+        let m = crate::ledmap::build(&d.mesh, &d.sheet, leds, limit);
+        files.push((j, crate::ledmap::json(&m).into_bytes()));
+        files.push((c, crate::ledmap::csv(&m).into_bytes()));
+    }
+    if let Some(dir) = &cfg.dump_stages {
+        let layouts = d.circuit.as_ref().map_or(&[][..], |c| &c.layouts[..]);
+        let svg = crate::svg::sheet_svg(&d.sheet, &d.board, &cfg.unfold.hinge, layouts);
+        files.push((dir.join(format!("{name}.sheet.svg")), svg.into_bytes()));
+    }
+    Ok(files)
+}

@@ -1,0 +1,134 @@
+//! The run report's figures, gathered from the computed design ([`crate::report::Report`]
+//! owns the keys and the summary; this file only fills them in).
+
+use crate::diffuser::Diffuser;
+use crate::error::Error;
+use crate::hinge::HingeKind;
+use crate::report::{Hinges, PanelReport, PatchBoardReport, PocketSummary, Report, SupportSummary};
+use crate::support::Support;
+
+use super::config::connector_module;
+use super::{Config, Design, StageSeconds, warnings};
+
+/// The report before anything ran: the input and the options that name the run.
+pub(crate) fn start(cfg: &Config) -> Report {
+    Report {
+        input: cfg.input.display().to_string(),
+        heuristic: format!("{:?}", cfg.unfold.heuristic).to_lowercase(),
+        rules: cfg.rules,
+        ..Report::default()
+    }
+}
+
+/// The figures of a computed design, its support and diffuser, and the compute timings.
+pub(crate) fn fill(
+    rep: &mut Report,
+    d: &Design,
+    cfg: &Config,
+    support: Option<&Support>,
+    diffuser: Option<&Diffuser>,
+    secs: &StageSeconds,
+) -> Result<(), Error> {
+    rep.seconds.unfold = secs.unfold;
+    rep.seconds.circuit = secs.circuit;
+    rep.seconds.fill = secs.fill;
+    rep.seconds.support = secs.support;
+    design(rep, d, cfg)?;
+    rep.support = support.map(|s| support_summary(s, cfg.support_shell));
+    if let Some(df) = diffuser {
+        rep.seconds.diffuser = df.report.seconds;
+        (rep.warnings).extend(warnings::of_diffuser(
+            &df.report,
+            cfg.diffuser_options.min_wall,
+        ));
+        rep.diffuser = Some(df.report.clone());
+    }
+    Ok(())
+}
+
+/// The unfolding, proofs, boards, panel and circuit figures.
+fn design(rep: &mut Report, d: &Design, cfg: &Config) -> Result<(), Error> {
+    let connector = connector_module()?;
+    rep.faces = d.mesh.faces.len();
+    rep.closed = d.mesh.is_closed();
+    rep.patches = d.sheet.patches.len();
+    rep.hinges = Hinges {
+        full: d.sheet.hinge_count(HingeKind::Full),
+        half: d.sheet.hinge_count(HingeKind::Half),
+    };
+    rep.scale = cfg.scale * d.auto_scale.unwrap_or(1.0);
+    rep.auto_scale = d.auto_scale;
+    rep.shrunk_edges = d.sheet.shrinks.len();
+    rep.max_shrink_mm = d.sheet.shrinks.iter().map(|s| s.1).fold(0.0, f64::max);
+    rep.unfold = d.stats.clone();
+    rep.foldback = Some(d.fold.clone());
+    rep.slabs = Some(d.slabs.clone());
+    rep.wiring = d.board.wiring.iter().map(|w| w.to_string()).collect();
+    rep.patch_boards = (d.patch_boards.iter())
+        .map(|pb| {
+            let on: Vec<usize> = (d.circuit.iter())
+                .flat_map(|c| &c.leds)
+                .filter(|l| l.patch == pb.patch)
+                .map(|l| l.index)
+                .collect();
+            PatchBoardReport {
+                patch: pb.patch + 1,
+                file: crate::patches::board_path(&cfg.output, pb.patch)
+                    .display()
+                    .to_string(),
+                width_mm: pb.size.x,
+                height_mm: pb.size.y,
+                connector: connector.reference(pb.patch + 1),
+                first_led: on.iter().min().copied(),
+                last_led: on.iter().max().copied(),
+                leds: on.len(),
+                drc: None,
+            }
+        })
+        .collect();
+    rep.panel = d.panel.as_ref().map(|p| PanelReport {
+        file: crate::panel::board_path(&cfg.output).display().to_string(),
+        width_mm: p.size.x,
+        height_mm: p.size.y,
+        boards: p.boards,
+        tabs: p.tabs,
+        mouse_bites: p.mouse_bites,
+        fiducials: p.fiducials,
+        tooling_holes: p.tooling_holes,
+        drc: None,
+    });
+    if let Some(c) = &d.circuit {
+        rep.power = c.power.clone();
+        rep.leds = Some(c.counts.clone());
+        rep.failures = Some(c.failures.clone());
+        [rep.seconds.placer, rep.seconds.router, rep.seconds.verifier] = c.cpu;
+    }
+    Ok(())
+}
+
+fn support_summary(s: &Support, shell: Option<f64>) -> SupportSummary {
+    SupportSummary {
+        triangles: s.mesh.triangles.len(),
+        volume_mm3: s.mesh.signed_volume(),
+        shell,
+        labels: s.labels.len(),
+        pockets: (s.pockets.iter())
+            .map(|p| PocketSummary {
+                face: p.face,
+                channel: p.channel,
+                depth: p.depth,
+            })
+            .collect(),
+    }
+}
+
+/// Writes the report JSON (`--report`), all or nothing.
+pub(crate) fn write(cfg: &Config, rep: &Report) -> Result<(), Error> {
+    let Some(path) = &cfg.report else {
+        return Ok(());
+    };
+    let json = serde_json::to_string_pretty(rep)
+        .map_err(|e| Error::Internal(format!("the report does not serialise: {e}")))?;
+    crate::output::write_one(path, (json + "\n").into_bytes())?;
+    Ok(())
+}
