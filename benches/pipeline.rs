@@ -62,7 +62,9 @@ fn main() {
         });
         let d = design(mesh.clone(), "bench", &cfg).unwrap();
         let board = time(20, || build_board(&d.mesh, &d.sheet, "bench", &cfg.unfold));
-        let text = time(20, || pcbend::kicad::write::board_text(&d.board));
+        let text = time(20, || {
+            pcbend::kicad::write::board_text(&d.board, &cfg.rules)
+        });
         println!(
             "{:<32} {:>6} {:>8} {:>10.3} {:>10.3} {:>10.3} {:>10.3}",
             label,
@@ -103,11 +105,11 @@ fn main() {
             circuit(&mut d, &cfg).unwrap();
             let c = d.circuit.as_ref().unwrap();
             let circ = t.elapsed().as_secs_f64();
-            let text_ms = time(3, || pcbend::kicad::write::board_text(&d.board));
+            let text_ms = time(3, || pcbend::kicad::write::board_text(&d.board, &cfg.rules));
             if module == "small" && m == "dome-081" {
                 light_bench(&d, c);
             }
-            let mb = pcbend::kicad::write::board_text(&d.board).len() as f64 / 1e6;
+            let mb = pcbend::kicad::write::board_text(&d.board, &cfg.rules).len() as f64 / 1e6;
             println!(
                 "{:<24} {:>6} {:>7} {:>11.1} {:>11.2} {:>12.1} {:>10.1}",
                 m, module, c.counts.r#final, unfold, circ, text_ms, mb

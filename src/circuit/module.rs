@@ -574,6 +574,64 @@ impl Module {
         Ok(())
     }
 
+    /// The smallest gap between copper of different nets inside one instance (pads, its
+    /// tracks, its vias): the module's layout is fixed, so a rule set asking more clearance
+    /// than this cannot be met by it ([`Module::check_rules`]).
+    pub fn internal_clearance(&self) -> f64 {
+        let roles = Roles {
+            vcc: "VCC".into(),
+            gnd: "GND".into(),
+            din: "DIN".into(),
+            dout: "DOUT".into(),
+        };
+        let inst = self.instantiate(DVec2::ZERO, 0.0, &roles, 1);
+        let board = crate::board::Board {
+            footprints: inst.footprints,
+            tracks: inst.tracks,
+            vias: inst.vias,
+            ..crate::board::Board::default()
+        };
+        let pieces = crate::fill::knockout::copper_pieces(&board, 1e-4);
+        let mut best = f64::INFINITY;
+        for (i, a) in pieces.iter().enumerate() {
+            for b in &pieces[i + 1..] {
+                if a.net != b.net && !a.net.is_empty() && !b.net.is_empty() && a.shares_layer(b) {
+                    best = best.min(a.gap(b));
+                }
+            }
+        }
+        best
+    }
+
+    /// Refuses a rule set the module's fixed layout breaks: more clearance between its own
+    /// copper than it keeps, or a wider trace than its tracks.
+    pub fn check_rules(&self, name: &str, r: &DesignRules) -> Result<(), String> {
+        // its own copper is written to the nm: 1 nm of slack
+        let own = self.internal_clearance();
+        if r.clearance > own + 1e-6 {
+            return Err(format!(
+                "module {name} keeps only {own:.3} mm between its own copper of different nets, less than the rules' {} mm clearance: use a clearance of at most {:.3} mm, or a module laid out for it (--module FILE.json)",
+                r.clearance,
+                (own * 1000.0).floor() / 1000.0
+            ));
+        }
+        if let Some(t) = self.tracks.iter().find(|t| t.width < r.trace_width - 1e-9) {
+            return Err(format!(
+                "module {name} has a {} mm track, narrower than the rules' {} mm trace width",
+                t.width, r.trace_width
+            ));
+        }
+        if self.io == Io::Vias
+            && (self.via[0] < r.via_diameter - 1e-9 || self.via[1] < r.via_drill - 1e-9)
+        {
+            return Err(format!(
+                "module {name} has {} / {} mm vias, smaller than the rules' {} / {} mm",
+                self.via[0], self.via[1], r.via_diameter, r.via_drill
+            ));
+        }
+        Ok(())
+    }
+
     /// The reference of the module's first part for instance `index` (1-based): `J2` for the
     /// second connector. [`Module::instantiate`] names its parts the same way.
     pub fn reference(&self, index: usize) -> String {

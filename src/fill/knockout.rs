@@ -15,7 +15,7 @@ use std::f64::consts::{PI, TAU};
 use glam::DVec2;
 
 use crate::board::{Board, CopperLayer};
-use crate::geom::{circle_through, convex_hull};
+use crate::geom::{circle_through, convex_hull, in_convex, segment_distance};
 use crate::kicad::footprint::{self, Pad};
 use crate::path::ArcPath;
 
@@ -103,6 +103,42 @@ pub struct CopperPiece {
     pub net: String,
     pub core: Vec<DVec2>,
     pub radius: f64,
+}
+
+impl CopperPiece {
+    /// Copper-to-copper distance to another piece (0 when they touch or overlap), layers
+    /// not considered.
+    pub fn gap(&self, o: &CopperPiece) -> f64 {
+        (core_distance(&self.core, &o.core) - self.radius - o.radius).max(0.0)
+    }
+
+    /// Whether the two pieces share a copper layer.
+    pub fn shares_layer(&self, o: &CopperPiece) -> bool {
+        (self.layers.front && o.layers.front) || (self.layers.back && o.layers.back)
+    }
+}
+
+/// Distance between two convex cores: polygons of three or more points (counter-clockwise),
+/// segments or single points.
+fn core_distance(p: &[DVec2], q: &[DVec2]) -> f64 {
+    if p.len() >= 3 && q.len() >= 3 {
+        return crate::geom::convex_distance(p, q);
+    }
+    let inside = |a: &[DVec2], b: &[DVec2]| a.len() >= 3 && b.iter().any(|&v| in_convex(v, a));
+    if inside(p, q) || inside(q, p) {
+        return 0.0;
+    }
+    let edges = |c: &[DVec2]| -> Vec<(DVec2, DVec2)> {
+        match c.len() {
+            1 => vec![(c[0], c[0])],
+            2 => vec![(c[0], c[1])],
+            n => (0..n).map(|i| (c[i], c[(i + 1) % n])).collect(),
+        }
+    };
+    let (ep, eq) = (edges(p), edges(q));
+    (ep.iter())
+        .flat_map(|&(a, b)| eq.iter().map(move |&(c, d)| segment_distance(a, b, c, d)))
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// The convex core and corner radius of a pad, in sheet coordinates. Rectangles and rounded

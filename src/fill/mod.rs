@@ -23,6 +23,8 @@
 pub mod fracture;
 pub mod knockout;
 
+use std::collections::BTreeMap;
+
 use glam::DVec2;
 use i_overlay::core::fill_rule::FillRule;
 use i_overlay::core::overlay_rule::OverlayRule;
@@ -128,6 +130,73 @@ impl Obstacles {
     }
 }
 
+/// How deep inside a knockout a fill vertex must lie to count as intruding: far above the
+/// nm rounding of coordinates on a shared boundary, far below any clearance.
+const INTRUSION: f64 = 1e-4;
+
+/// The shapes of `thick` that intrude into a knockout (convex rings), clipped by `cut`
+/// again; the rest unchanged, in order.
+fn reclip_intruders(thick: Shapes, near: &[&Knockout], cut: &[Ring]) -> Shapes {
+    let grid = KnockoutGrid::new(near);
+    let mut out = Vec::with_capacity(thick.len());
+    for s in thick {
+        let intrudes = (s.iter().flatten()).any(|p| grid.intrudes(near, DVec2::new(p[0], p[1])));
+        if intrudes {
+            let one: Shapes = vec![s];
+            out.extend(one.overlay(&cut.to_vec(), OverlayRule::Difference, FillRule::NonZero));
+        } else {
+            out.push(s);
+        }
+    }
+    out
+}
+
+/// The knockouts of one zone by 1 mm cells of their bounding boxes.
+struct KnockoutGrid {
+    cells: BTreeMap<(i64, i64), Vec<usize>>,
+}
+
+impl KnockoutGrid {
+    const CELL: f64 = 1.0;
+
+    fn cell(p: DVec2) -> (i64, i64) {
+        (
+            (p.x / Self::CELL).floor() as i64,
+            (p.y / Self::CELL).floor() as i64,
+        )
+    }
+
+    fn new(near: &[&Knockout]) -> KnockoutGrid {
+        let mut cells: BTreeMap<(i64, i64), Vec<usize>> = BTreeMap::new();
+        for (i, k) in near.iter().enumerate() {
+            let (lo, hi) = (Self::cell(k.bbox.min), Self::cell(k.bbox.max));
+            for x in lo.0..=hi.0 {
+                for y in lo.1..=hi.1 {
+                    cells.entry((x, y)).or_default().push(i);
+                }
+            }
+        }
+        KnockoutGrid { cells }
+    }
+
+    /// Whether `p` lies more than [`INTRUSION`] inside one of the (convex, counter-clockwise)
+    /// knockout rings.
+    fn intrudes(&self, near: &[&Knockout], p: DVec2) -> bool {
+        let Some(ks) = self.cells.get(&Self::cell(p)) else {
+            return false;
+        };
+        ks.iter().any(|&i| {
+            let r = &near[i].ring;
+            (0..r.len()).all(|j| {
+                let (a, b) = (r[j], r[(j + 1) % r.len()]);
+                let (a, b) = (DVec2::new(a[0], a[1]), DVec2::new(b[0], b[1]));
+                let e = b - a;
+                e.perp_dot(p - a) > INTRUSION * e.length()
+            })
+        })
+    }
+}
+
 fn rounded_ring(core: &[DVec2], r: f64, max_error: f64) -> Ring {
     ring_of(&knockout::rounded_hull(core, r, max_error))
 }
@@ -159,12 +228,10 @@ fn fill_zone(z: &Zone, obs: &Obstacles, rules: &DesignRules) -> ZoneFill {
         return ZoneFill::default();
     }
     // 2. clearances
-    let cut: Vec<Ring> = obs
-        .knockouts
-        .iter()
+    let near: Vec<&Knockout> = (obs.knockouts.iter())
         .filter(|k| k.layers.has(z.layer) && k.net != z.net && k.bbox.near(&zb, 0.0))
-        .map(|k| k.ring.clone())
         .collect();
+    let cut: Vec<Ring> = near.iter().map(|k| k.ring.clone()).collect();
     let cleared = on_board.overlay(&cut, OverlayRule::Difference, FillRule::NonZero);
     // 3. minimum width
     let half = rules.zone_min_thickness / 2.0 - MIN_THICKNESS_EPSILON;
@@ -186,6 +253,11 @@ fn fill_zone(z: &Zone, obs: &Obstacles, rules: &DesignRules) -> ZoneFill {
     } else {
         cleared
     };
+    // 3b. The offsets of step 3 are not exact: on rare inputs (seen at clearances of
+    // 0.223–0.25 mm) the erosion loses a knockout's hole and the dilation then grows the
+    // pour up to half the minimum width into that knockout. A shape with a vertex inside a
+    // knockout is clipped by the knockouts once more; the others are kept as they are.
+    let thick = reclip_intruders(thick, &near, &cut);
     // 4. islands
     let anchors: Vec<&knockout::Anchor> = obs
         .anchors

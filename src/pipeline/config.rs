@@ -127,6 +127,14 @@ pub fn check_options(cfg: &Config) -> Result<(), Error> {
     }
     if !cfg.outline_only {
         let m = load_module(&cfg.module)?;
+        for (name, module) in [
+            (cfg.module.as_str(), &m),
+            ("connector", &connector_module()?),
+        ] {
+            module
+                .check_rules(name, &cfg.rules)
+                .map_err(|e| Error::Options(format!("--rules: {e}")))?;
+        }
         if cfg.diffuser.is_some() {
             cfg.diffuser_options.validate(&m).map_err(Error::Options)?;
         }

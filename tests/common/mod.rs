@@ -107,6 +107,7 @@ pub fn read(p: &Path) -> Vec<u8> {
 }
 pub mod board;
 pub mod browser;
+pub mod copper;
 pub mod meshgen;
 pub mod sx;
 
