@@ -61,7 +61,9 @@ fn main() {
                 .unwrap()
         });
         let d = design(mesh.clone(), "bench", &cfg).unwrap();
-        let board = time(20, || build_board(&d.mesh, &d.sheet, "bench", &cfg.unfold));
+        let board = time(20, || {
+            build_board(&d.mesh, &d.sheet, "bench", &cfg.unfold.hinge)
+        });
         let text = time(20, || {
             pcbend::kicad::write::board_text(&d.board, &cfg.rules)
         });

@@ -5,7 +5,6 @@
 use glam::DVec2;
 
 use crate::board::{Board, Note};
-use crate::error::Error;
 use crate::mesh::Mesh;
 use crate::support::{Channel, FaceLabel, Pocket, Support};
 use crate::unfold::{PlacedFace, Sheet};
@@ -75,14 +74,14 @@ pub fn pockets(
     board: &Board,
     connectors: &[(usize, String)],
     depth: f64,
-) -> Result<Vec<Pocket>, Error> {
+) -> Result<Vec<Pocket>, String> {
     let mut out = Vec::new();
     for (face, reference) in connectors {
         let Some(fp) = board.footprints.iter().find(|f| &f.reference == reference) else {
             continue; // --place-only: nothing was assembled
         };
         let lib = crate::kicad::footprint::get(&fp.footprint)
-            .ok_or_else(|| Error::Internal(format!("no footprint {}", fp.footprint)))?;
+            .ok_or_else(|| format!("no footprint {}", fp.footprint))?;
         let pins = crate::kicad::footprint::pad_positions(lib, fp.at, fp.angle)
             .into_iter()
             .map(|(_, p)| sheet.to_mesh(mesh, *face, p))

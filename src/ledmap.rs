@@ -14,7 +14,7 @@
 //! the LED centre. `pcbend-ledmap-1` files still read (the new fields are then absent).
 //!
 //! Several maps placed in space and lit as one object are an assembly file
-//! (`pcbend-assembly-1`, [`assembly`]); [`ring`] makes one of N rotated copies of a tile.
+//! (`pcbend-assembly-1`, [`object`]); [`ring`] makes one of N rotated copies of a tile.
 
 use serde::{Deserialize, Serialize};
 

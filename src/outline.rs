@@ -4,9 +4,11 @@
 
 use glam::DVec2;
 
-use crate::hinge::{End, HingeSpec};
+use crate::board::{Board, Note};
+use crate::hinge::{End, HingeKind, HingeSpec};
+use crate::mesh::Mesh;
 use crate::path::ArcPath;
-use crate::unfold::{Patch, PlacedHinge};
+use crate::unfold::{Patch, PlacedHinge, Sheet};
 
 /// Contours of one patch: `outer` is counter-clockwise, `holes` are the inner slots.
 #[derive(Clone, Debug, Default)]
@@ -150,6 +152,33 @@ pub fn simplify(p: &mut ArcPath) {
         last.end = p.start;
     }
     p.steps = out;
+}
+
+/// The EDA-neutral board of a sheet: outline and slots of every patch.
+pub fn build_board(mesh: &Mesh, sheet: &Sheet, name: &str, hinge: &HingeSpec) -> Board {
+    let mut b = Board {
+        name: name.to_string(),
+        ..Board::default()
+    };
+    for p in &sheet.patches {
+        let o = patch_outline(p, hinge, &mesh.face_edges);
+        b.edge_cuts.push(o.outer);
+        b.edge_cuts.extend(o.holes);
+    }
+    let bb = b.bbox();
+    b.notes.push(Note {
+        text: format!(
+            "{name}: {} patches, {} full / {} half hinges (pcbend {})",
+            sheet.patches.len(),
+            sheet.hinge_count(HingeKind::Full),
+            sheet.hinge_count(HingeKind::Half),
+            env!("CARGO_PKG_VERSION")
+        ),
+        at: glam::DVec2::new(bb.min.x, bb.min.y - 4.0),
+        size: 1.5,
+        angle: 0.0,
+    });
+    b
 }
 
 #[cfg(test)]

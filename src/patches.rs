@@ -134,7 +134,7 @@ mod tests {
         let opts = UnfoldOptions::default();
         let (sheet, _) =
             unfold(&mesh, &opts, &crate::rules::DesignRules::default()).expect("unfolds");
-        let mut board = crate::pipeline::build_board(&mesh, &sheet, "t", &opts);
+        let mut board = crate::outline::build_board(&mesh, &sheet, "t", &opts.hinge);
         for (k, p) in sheet.patches.iter().enumerate() {
             let c = p.corners().iter().copied().sum::<DVec2>() / p.corners().len() as f64;
             board.vias.push(crate::board::Via {

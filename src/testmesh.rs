@@ -378,7 +378,7 @@ pub fn synthetic_led_map(n: usize, k: usize) -> crate::light::LedMap {
         }
         let [p0, p1, p2] = tmp.mesh.faces[f].map(|v| glam::DVec3::from(tmp.mesh.vertices[v]));
         let p = p0 + (p1 - p0) * a as f64 + (p2 - p0) * b as f64;
-        leds.push(crate::light::Led {
+        leds.push(crate::light::MapLed {
             index: i,
             reference: format!("D{}", i + 1),
             patch: 0,

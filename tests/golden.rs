@@ -1,5 +1,5 @@
 //! Byte-exact golden of the example board. Regenerate with
-//! `UPDATE_GOLDEN=1 cargo test --test golden` (then review the diff).
+//! `UPDATE_GOLDEN=1 cargo test --release --test golden` (then review the diff).
 
 mod common;
 
@@ -16,8 +16,8 @@ fn example_outline_board_matches_golden_on_any_thread_count() {
 }
 
 #[test]
-fn example_board_is_drc_clean() {
-    if !common::kicad_available("example_board_is_drc_clean") {
+fn example_outline_board_is_drc_clean() {
+    if !common::kicad_available("example_outline_board_is_drc_clean") {
         return;
     }
     let ex = common::root().join("examples/icosahedron-35mm.off");
@@ -41,7 +41,7 @@ fn example_board_is_drc_clean() {
 }
 
 #[test]
-fn small_led_board_matches_golden_on_any_thread_count() {
+fn big_module_led_board_matches_golden_on_any_thread_count() {
     let exts = ["kicad_pcb", "leds.json"];
     let outs = run_twice(
         "examples/tetrahedron-40mm.off",

@@ -11,6 +11,7 @@ use common::board::{data_nets_are_point_to_point, follow_chain, read_board};
 fn build(
     mesh: &std::path::Path,
     module: &str,
+    heuristic: &str,
     name: &str,
     drc: bool,
 ) -> (std::path::PathBuf, serde_json::Value) {
@@ -23,6 +24,8 @@ fn build(
         board.to_str().unwrap(),
         "--module",
         module,
+        "--heuristic",
+        heuristic,
         "--report",
         rep.to_str().unwrap(),
         "-q",
@@ -35,9 +38,10 @@ fn build(
     (board, r)
 }
 
-fn check(mesh: &std::path::Path, module: &str, name: &str) {
+fn check(mesh: &std::path::Path, module: &str, heuristic: &str, name: &str) {
     let kicad = common::kicad_available(name);
-    let (board, r) = build(mesh, module, name, kicad);
+    let (board, r) = build(mesh, module, heuristic, name, kicad);
+    assert_eq!(r["heuristic"], heuristic, "{name}");
     let parsed = read_board(&board);
     data_nets_are_point_to_point(&parsed);
     let n = follow_chain(&parsed);
@@ -107,6 +111,7 @@ fn example_small_board_is_one_chain_and_drc_clean() {
     check(
         &common::root().join("examples/icosahedron-35mm.off"),
         "small",
+        "dihedral",
         "example-small",
     );
 }
@@ -118,12 +123,11 @@ fn icosa_small_and_big_and_star_big() {
         ("icosa-020", "big", "dihedral"),
         ("star-024", "big", "perimeter"),
     ] {
-        let _ = heur;
         let Some(p) = common::paper_mesh(m) else {
             common::skip_no_mesh("icosa_small_and_big_and_star_big", m);
             continue;
         };
-        check(&p, module, &format!("{m}-{module}"));
+        check(&p, module, heur, &format!("{m}-{module}-{heur}"));
     }
 }
 

@@ -159,7 +159,7 @@ fn geodesic_distances() {
                 .iter()
                 .position(|f| f.iter().any(|&v| cube.mesh.vertices[v] == *p))
                 .unwrap();
-            Led {
+            MapLed {
                 index: i,
                 reference: String::new(),
                 patch: 0,

@@ -10,7 +10,7 @@ use std::path::Path;
 
 use super::LightError;
 use crate::ledmap::object::{self, AssemblyFile, PartInfo, PlacedMap};
-pub use crate::ledmap::{LedMapFile, MapLed as Led, MapMesh};
+pub use crate::ledmap::{LedMapFile, MapLed, MapMesh};
 
 /// What a file passed as the LED map is, when it is not one: pcbend's CSV map, a board, a
 /// mesh, the run report, an exported Pixelblaze map.
@@ -55,7 +55,7 @@ pub fn v3(p: [f64; 3]) -> Vec3 {
 /// A validated LED map: LEDs in chain order plus the mesh with per-face adjacency.
 #[derive(Debug, Clone)]
 pub struct LedMap {
-    pub leds: Vec<Led>,
+    pub leds: Vec<MapLed>,
     pub mesh: MapMesh,
     /// Colour order of the chip on the wire (informational; outputs send RGB).
     pub color_order: String,
@@ -200,7 +200,7 @@ impl LedMap {
 
     /// Builds a map from LEDs and a mesh (computes missing face normals and adjacency).
     pub fn from_parts(
-        leds: Vec<Led>,
+        leds: Vec<MapLed>,
         mut mesh: MapMesh,
         color_order: String,
     ) -> Result<Self, String> {

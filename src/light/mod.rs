@@ -2,7 +2,7 @@
 //! animated GIF, stream them live (DDP over UDP, Adalight over serial) with live reload, and
 //! export position maps for Pixelblaze, WLED, xLights and spreadsheets.
 //!
-//! Entry point: [`run_cli`]; `pcbend assemble` is [`assemble`] (an assembly of several maps
+//! Entry point: [`run_cli`]; `pcbend assemble` is [`tile`] (an assembly of several maps
 //! loads as one [`LedMap`]; [`routes`] splits its sequence over several DDP destinations).
 //! The pieces are usable directly: [`LedMap`], [`Shader`], [`Geodesic`],
 //! [`Preview`]/[`write_gif`] with [`PreviewTiming`], [`ddp_packets`], [`adalight_frame`],
@@ -25,7 +25,7 @@ pub mod xlights;
 
 pub use export::{csv, pixelblaze_json, wled_ledmap};
 pub use geodesic::Geodesic;
-pub use map::{Led, LedMap, MapMesh, v3};
+pub use map::{LedMap, MapLed, MapMesh, v3};
 pub use output::{
     AdalightSender, DdpSender, FrameSink, LiveNote, adalight_frame, ddp_packets, encode_rgb,
     frame_current,

@@ -232,17 +232,17 @@ pub fn write_xmodel(map: &LedMap, name: &str, out: &Path) -> Result<NodeGrid, Li
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::light::{Led, MapMesh};
+    use crate::light::{MapLed, MapMesh};
 
     fn map_of(points: &[[f64; 3]]) -> LedMap {
         let leds = points
             .iter()
             .enumerate()
-            .map(|(i, &p)| Led {
+            .map(|(i, &p)| MapLed {
                 index: i,
                 position: p,
                 normal: [0.0, 0.0, 1.0],
-                ..Led::default()
+                ..MapLed::default()
             })
             .collect();
         LedMap::from_parts(leds, MapMesh::default(), "GRB".into()).unwrap()

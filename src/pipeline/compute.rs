@@ -117,6 +117,7 @@ fn pockets(d: &Design, cfg: &Config) -> Result<Vec<crate::support::Pocket>, Erro
         &connectors,
         tail.behind_board(cfg.rules.board_thickness),
     )
+    .map_err(Error::Internal)
 }
 
 /// The light diffuser of a computed design when `--diffuser` asked for one (its housings

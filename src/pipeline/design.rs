@@ -1,10 +1,9 @@
 //! The geometry stage of a run: the oriented mesh unfolded (auto-scaling on request), the
 //! fold-back proofs, and the EDA-neutral board of the sheet's outline.
 
-use crate::board::{Board, Note};
+use crate::board::Board;
 use crate::error::Error;
 use crate::foldback::FoldbackReport;
-use crate::hinge::HingeKind;
 use crate::mesh::{self, Mesh};
 use crate::rules::DesignRules;
 use crate::slabs::SlabReport;
@@ -55,7 +54,7 @@ pub fn design(mesh: Mesh, name: &str, cfg: &Config) -> Result<Design, Error> {
         }
     };
     let (fold, slabs) = prove(&mesh, &sheet, &cfg.unfold, &cfg.rules)?;
-    let board = build_board(&mesh, &sheet, name, &cfg.unfold);
+    let board = crate::outline::build_board(&mesh, &sheet, name, &cfg.unfold.hinge);
     Ok(Design {
         mesh,
         sheet,
@@ -89,33 +88,6 @@ fn prove(
     )
     .map_err(Error::FoldBack)?;
     Ok((fold, slabs))
-}
-
-/// The EDA-neutral board of a sheet: outline and slots of every patch.
-pub fn build_board(mesh: &Mesh, sheet: &Sheet, name: &str, opts: &UnfoldOptions) -> Board {
-    let mut b = Board {
-        name: name.to_string(),
-        ..Board::default()
-    };
-    for p in &sheet.patches {
-        let o = crate::outline::patch_outline(p, &opts.hinge, &mesh.face_edges);
-        b.edge_cuts.push(o.outer);
-        b.edge_cuts.extend(o.holes);
-    }
-    let bb = b.bbox();
-    b.notes.push(Note {
-        text: format!(
-            "{name}: {} patches, {} full / {} half hinges (pcbend {})",
-            sheet.patches.len(),
-            sheet.hinge_count(HingeKind::Full),
-            sheet.hinge_count(HingeKind::Half),
-            env!("CARGO_PKG_VERSION")
-        ),
-        at: glam::DVec2::new(bb.min.x, bb.min.y - 4.0),
-        size: 1.5,
-        angle: 0.0,
-    });
-    b
 }
 
 /// Open surfaces have no inside: the LED side is chosen as the side their normals point to on

@@ -27,10 +27,11 @@ mod warnings;
 
 use std::time::Instant;
 
+pub use crate::outline::build_board;
 pub use circuit::{Circuit, circuit};
 pub use compute::{StageSeconds, build_diffuser, compute};
 pub use config::{Config, check_options, load_module};
-pub use design::{Design, build_board, design, orient_open};
+pub use design::{Design, design, orient_open};
 
 use crate::error::Error;
 use crate::report::Report;

@@ -62,8 +62,6 @@ use bevel::{Builder, vertex_normals};
 use glam::DVec3;
 use shell::open_faces;
 use std::collections::BTreeMap;
-use std::io;
-use std::path::PathBuf;
 
 pub use stl::{stl_bytes, stl_bytes_titled, welded_f32, write_stl};
 
@@ -225,12 +223,6 @@ pub enum SupportError {
     Feature { face: usize, reason: String },
     #[error("internal error, support is not a closed manifold: {0}")]
     NotManifold(String),
-    #[error("i/o error on {path}: {source}")]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: io::Error,
-    },
 }
 
 /// Distance `d_θ` of the chamfer boundary lines from the edge, for rigid width `w_r` and bend

@@ -1,11 +1,13 @@
 //! Greedy gap filling of a valid layout: row layouts leave gaps at the domain boundary, where
 //! single modules still fit at some edge angle.
 
-use super::lattice::LAT_EPS;
 use super::obb::{Obb, rot, sat};
 use super::tri::Tri;
 use super::tuning::PlaceTuning;
 use glam::DVec2;
+
+/// Margin kept from the domain edges by the lattice layouts and the gap filling (mm).
+pub(crate) const LAT_EPS: f64 = 1e-7;
 
 /// Uniform-grid bucket index of body centres, so a candidate is tested against its
 /// neighbours only.

@@ -2,14 +2,11 @@
 //! each row's orientation chosen by a dynamic program (~85-90 % density on large triangles,
 //! where the CVT solver reaches ~61 %), the connector posed first, gaps filled afterwards.
 
-use super::gaps::fill_gaps;
+use super::gaps::{LAT_EPS, fill_gaps};
 use super::obb::{Obb, sat};
 use super::tri::Tri;
 use super::tuning::PlaceTuning;
 use glam::DVec2;
-
-/// Margin kept from the domain edges by lattice layouts (mm).
-pub(crate) const LAT_EPS: f64 = 1e-7;
 
 /// Half extents and (centre, angle) state of a layout.
 pub(crate) type Layout = (Vec<DVec2>, Vec<(DVec2, f64)>);
