@@ -66,6 +66,13 @@ pub mod exit {
     /// `pcbend light`: the shader has a syntax or runtime error (batch and preview modes; live
     /// mode keeps the last good shader running).
     pub const SHADER: i32 = 9;
+
+    /// Prints a command-line parse error, or the help or version it stands for, and gives
+    /// its code: USAGE for an error, OK for `--help` and `--version`.
+    pub fn of_clap(e: &clap::Error) -> i32 {
+        let _ = e.print();
+        if e.use_stderr() { USAGE } else { OK }
+    }
 }
 
 impl Error {

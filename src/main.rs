@@ -136,15 +136,7 @@ struct BoardArgs {
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(c) => c,
-        Err(e) => {
-            let code = if e.use_stderr() {
-                exit::USAGE
-            } else {
-                exit::OK
-            };
-            let _ = e.print();
-            return ExitCode::from(code as u8);
-        }
+        Err(e) => return ExitCode::from(exit::of_clap(&e) as u8),
     };
     let code = match cli.command {
         Some(Command::Light(args)) => pcbend::light::run_args(&args),

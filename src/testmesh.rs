@@ -392,6 +392,45 @@ pub fn synthetic_led_map(n: usize, k: usize) -> crate::light::LedMap {
     tmp
 }
 
+/// A mesh unfolded, planned and solved with the default options and rules: what the unit
+/// tests of the circuit stages start from.
+#[cfg(test)]
+pub(crate) struct Solved {
+    pub mesh: Mesh,
+    pub sheet: crate::unfold::Sheet,
+    pub rules: crate::rules::DesignRules,
+    pub hinge: crate::hinge::HingeSpec,
+    pub module: crate::circuit::module::Module,
+    pub connector: crate::circuit::module::Module,
+    pub tasks: Vec<crate::circuit::chain::FaceTask>,
+    pub layouts: Vec<crate::circuit::solve::FaceLayout>,
+}
+
+#[cfg(test)]
+pub(crate) fn solved(mesh: Mesh, module: &str, rules: crate::rules::DesignRules) -> Solved {
+    use crate::circuit::{chain, module as m, solve};
+    let hinge = crate::hinge::HingeSpec::default();
+    let (sheet, _) = crate::unfold::unfold(&mesh, &crate::unfold::UnfoldOptions::default(), &rules)
+        .expect("unfolds");
+    let module = m::builtin(module).expect("built-in module");
+    let connector = m::builtin("connector").expect("connector");
+    let tasks = chain::plan(&sheet, &hinge, &rules, &mesh.face_edges);
+    let opts = solve::SolveOptions::default();
+    let layouts = (tasks.iter())
+        .map(|t| solve::layout_face(t, &module, &connector, &opts, &rules).expect("solves"))
+        .collect();
+    Solved {
+        mesh,
+        sheet,
+        rules,
+        hinge,
+        module,
+        connector,
+        tasks,
+        layouts,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -17,24 +17,11 @@ fn build(
 ) -> (std::path::PathBuf, serde_json::Value) {
     let dir = common::scratch(name);
     let board = dir.join(format!("{name}.kicad_pcb"));
-    let rep = dir.join("r.json");
-    let mut args = vec![
-        mesh.to_str().unwrap(),
-        "-o",
-        board.to_str().unwrap(),
-        "--module",
-        module,
-        "--heuristic",
-        heuristic,
-        "--report",
-        rep.to_str().unwrap(),
-        "-q",
-    ];
+    let mut args = vec!["--module", module, "--heuristic", heuristic];
     if drc {
         args.push("--drc");
     }
-    common::run_ok(&args, name);
-    let r: serde_json::Value = serde_json::from_slice(&common::read(&rep)).unwrap();
+    let r = common::run_report(mesh, &board, &args, name);
     (board, r)
 }
 

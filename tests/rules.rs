@@ -25,24 +25,11 @@ fn custom_rules(dir: &std::path::Path, clearance: f64) -> std::path::PathBuf {
 fn run(dir: &std::path::Path, module: &str, rules: &str, drc: bool) -> (Copper, serde_json::Value) {
     let ex = common::root().join("examples/icosahedron-35mm.off");
     let board = dir.join("ico.kicad_pcb");
-    let rep = dir.join("r.json");
-    let mut args = vec![
-        ex.to_str().unwrap(),
-        "-o",
-        board.to_str().unwrap(),
-        "--rules",
-        rules,
-        "--module",
-        module,
-        "--report",
-        rep.to_str().unwrap(),
-        "-q",
-    ];
+    let mut args = vec!["--rules", rules, "--module", module];
     if drc {
         args.push("--drc");
     }
-    common::run_ok(&args, rules);
-    let r: serde_json::Value = serde_json::from_slice(&common::read(&rep)).unwrap();
+    let r = common::run_report(&ex, &board, &args, rules);
     (copper::read(&board), r)
 }
 
@@ -145,5 +132,31 @@ fn bad_rules_are_refused_before_anything_is_written() {
         assert_eq!(out.status.code(), Some(code), "{arg}: {err}");
         assert!(err.contains(says), "{arg}: {err}");
         assert!(!board.exists());
+    }
+}
+
+/// The PCBWay set (the paper's rules: copper 0.25 mm from the edge) gives a clean board
+/// with the paper's 1.2 mm vcc and 0.8 mm gnd hinge tracks.
+#[test]
+fn the_pcbway_set_gives_a_clean_board_with_the_papers_hinge_tracks() {
+    let kicad =
+        common::kicad_available("the_pcbway_set_gives_a_clean_board_with_the_papers_hinge_tracks");
+    let dir = common::scratch("rules-pcbway");
+    let (c, rep) = run(&dir, "small", "pcbway", kicad);
+    let widths: std::collections::BTreeSet<String> = c
+        .strokes
+        .iter()
+        .map(|s| format!("{:.3}", s.width))
+        .collect();
+    assert!(
+        widths.contains("1.200") && widths.contains("0.800"),
+        "{widths:?}"
+    );
+    let edge = copper::min_track_to_edge(&c);
+    assert!(edge >= 0.25 - TOL, "track to edge {edge}");
+    assert_eq!(rep["rules"]["edge_clearance"], 0.25);
+    if kicad {
+        assert_eq!(rep["drc"]["violations"], 0, "{}", rep["drc"]);
+        assert_eq!(rep["drc"]["unconnected"], 0, "{}", rep["drc"]);
     }
 }

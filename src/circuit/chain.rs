@@ -46,6 +46,46 @@ pub struct Terminal {
     pub depart: IoPoint,
 }
 
+/// What a face's hinges give its task: the terminals in chain order, the gnd anchors the
+/// plane must reach and the B.Cu copper the data traces must avoid.
+#[derive(Default)]
+struct FaceIo {
+    terminals: Vec<Terminal>,
+    gnd: Vec<DVec2>,
+    obstacles: Vec<(DVec2, f64)>,
+}
+
+impl FaceIo {
+    /// One hinge of the face: its data points (arrive, depart), `depth` inside the edge
+    /// along `inward`, as a terminal; both ends of its gnd trace (`gnd[0]`, with the points
+    /// on the edge `gnd[1]`) as anchors and obstacles of the trace's radius `gnd_r`.
+    fn hinge(
+        &mut self,
+        outside: Outside,
+        data: [DVec2; 2],
+        depth: f64,
+        gnd: [&[DVec2; 2]; 2],
+        inward: DVec2,
+        rules: &DesignRules,
+        gnd_r: f64,
+    ) {
+        let io = |edge_pt: DVec2| IoPoint {
+            at: edge_pt + inward * depth,
+            edge: Some(edge_pt),
+        };
+        self.terminals.push(Terminal {
+            outside,
+            arrive: io(data[0]),
+            depart: io(data[1]),
+        });
+        for (&inner, &edge) in gnd[0].iter().zip(gnd[1]) {
+            self.gnd.push(inner + inward * rules.gnd_anchor_depth());
+            self.obstacles.push((inner, gnd_r));
+            self.obstacles.push((edge, gnd_r));
+        }
+    }
+}
+
 /// Everything the per-face solver needs, in sheet coordinates.
 #[derive(Clone, Debug)]
 pub struct FaceTask {
@@ -136,33 +176,15 @@ fn plan_patch(
     let mut tasks = Vec::new();
     for f in &p.faces {
         let local = |e: usize| face_edges[f.face].iter().position(|&x| x == e).unwrap_or(0);
-        let mut terminals = Vec::new();
-        let mut gnd = Vec::new();
-        let mut obstacles = Vec::new();
+        let mut io = FaceIo::default();
         let mut inset = [LED_INSET; 3];
         let inward = |k: usize| {
             let d = (f.trimmed[(k + 1) % 3] - f.trimmed[k]).normalize();
             d.perp()
         };
+        let gnd_r = spec.gnd_width(rules) / 2.0;
         // the parent side first
         let parent = p.hinges.iter().position(|h| h.child == f.face);
-        let io = |edge_pt: DVec2, k: usize, depth: f64| IoPoint {
-            at: edge_pt + inward(k) * depth,
-            edge: Some(edge_pt),
-        };
-        let gnd_r = spec.gnd_width(rules) / 2.0;
-        // both ends of a hinge's gnd trace: anchors the plane must reach, copper data avoids
-        let add_gnd = |gnd: &mut Vec<DVec2>,
-                       obstacles: &mut Vec<(DVec2, f64)>,
-                       ends: &[DVec2; 2],
-                       edges: &[DVec2; 2],
-                       inward: DVec2| {
-            for i in 0..2 {
-                gnd.push(ends[i] + inward * rules.gnd_anchor_depth());
-                obstacles.push((ends[i], gnd_r));
-                obstacles.push((edges[i], gnd_r));
-            }
-        };
         match parent {
             Some(hi) => {
                 let h = &p.hinges[hi];
@@ -173,20 +195,19 @@ fn plan_patch(
                 if wide {
                     inset[k] = LED_INSET_WIDE;
                 }
-                terminals.push(Terminal {
-                    outside: Outside::Parent(h.edge),
-                    arrive: io(s.data_child[1], k, depth),
-                    depart: io(s.data_child[0], k, depth),
-                });
-                add_gnd(
-                    &mut gnd,
-                    &mut obstacles,
-                    &s.gnd_child,
-                    &s.gnd_child_edge,
+                let data = [s.data_child[1], s.data_child[0]];
+                let gnd = [&s.gnd_child, &s.gnd_child_edge];
+                io.hinge(
+                    Outside::Parent(h.edge),
+                    data,
+                    depth,
+                    gnd,
                     inward(k),
+                    rules,
+                    gnd_r,
                 );
             }
-            None => terminals.push(Terminal {
+            None => io.terminals.push(Terminal {
                 outside: Outside::Connector,
                 arrive: IoPoint {
                     at: DVec2::ZERO,
@@ -210,17 +231,16 @@ fn plan_patch(
             {
                 let h = &p.hinges[hi];
                 let s = &sides[hi];
-                terminals.push(Terminal {
-                    outside: Outside::Child(h.edge, h.child),
-                    arrive: io(s.data_parent[0], k, DATA_INSET),
-                    depart: io(s.data_parent[1], k, DATA_INSET),
-                });
-                add_gnd(
-                    &mut gnd,
-                    &mut obstacles,
-                    &s.gnd_parent,
-                    &s.gnd_parent_edge,
+                let outside = Outside::Child(h.edge, h.child);
+                let gnd = [&s.gnd_parent, &s.gnd_parent_edge];
+                io.hinge(
+                    outside,
+                    s.data_parent,
+                    DATA_INSET,
+                    gnd,
                     inward(k),
+                    rules,
+                    gnd_r,
                 );
             }
         }
@@ -231,9 +251,9 @@ fn plan_patch(
             trimmed: f.trimmed,
             untrimmed: f.untrimmed,
             domain,
-            terminals,
-            gnd_entries: gnd,
-            obstacles,
+            terminals: io.terminals,
+            gnd_entries: io.gnd,
+            obstacles: io.obstacles,
             connector: parent.is_none(),
         });
     }

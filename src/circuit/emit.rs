@@ -327,3 +327,6 @@ fn add_pours(board: &mut Board, p: &Patch, pi: usize) {
         }
     }
 }
+
+#[cfg(test)]
+mod tests;

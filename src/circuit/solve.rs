@@ -435,3 +435,6 @@ fn apply_flips(rects: &[Rect], tour: &[Item]) -> (Vec<Rect>, Vec<Item>) {
         .collect();
     (modules, tour)
 }
+
+#[cfg(test)]
+mod tests;

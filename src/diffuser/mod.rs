@@ -85,8 +85,9 @@ pub fn snap(p: DVec2) -> DVec2 {
     (p / GRID).round() * GRID
 }
 
-/// The diffuser's dimensions, mm (defaults and their reasons: the module doc).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The diffuser's dimensions, mm (defaults and their reasons: the module doc). The report
+/// carries them as they were used.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct DiffuserOptions {
     /// Top of the housings above the board.
     pub height: f64,
@@ -208,12 +209,10 @@ pub struct DiffuserReport {
     /// Largest distance the plates were pulled back beyond the board's trims at a concave
     /// fold, mm.
     pub max_plate_pullback: f64,
-    pub height: f64,
-    pub strip: f64,
-    pub clearance: f64,
-    pub plate: f64,
-    pub lid: f64,
-    pub wall: f64,
+    /// The dimensions it was built with (`height`, `strip`, `clearance`, `plate`, `lid`,
+    /// `wall`, `min_wall`).
+    #[serde(flatten)]
+    pub options: DiffuserOptions,
     pub seconds: f64,
 }
 
@@ -356,12 +355,7 @@ pub fn build(
         lowest_top: fitted.lowest,
         unfit: fitted.unfit,
         max_plate_pullback: max_pullback,
-        height: opts.height,
-        strip: opts.strip,
-        clearance: opts.clearance,
-        plate: opts.plate,
-        lid: opts.lid,
-        wall: opts.wall,
+        options: *opts,
         seconds: t0.elapsed().as_secs_f64(),
     };
     Ok(Diffuser {

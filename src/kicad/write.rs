@@ -285,3 +285,6 @@ pub fn board_files(
         ),
     ])
 }
+
+#[cfg(test)]
+mod tests;

@@ -264,15 +264,7 @@ struct Standalone {
 pub fn run_cli(args: Vec<OsString>) -> i32 {
     match Standalone::try_parse_from(args) {
         Ok(a) => run_args(&a.args),
-        Err(e) => {
-            let code = if e.use_stderr() {
-                exit::USAGE
-            } else {
-                exit::OK
-            };
-            let _ = e.print();
-            code
-        }
+        Err(e) => exit::of_clap(&e),
     }
 }
 

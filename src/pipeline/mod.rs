@@ -70,3 +70,6 @@ pub fn run(cfg: &Config) -> Result<Report, Error> {
     kicad_steps::fail_unless_clean(&rep, cfg)?;
     Ok(rep)
 }
+
+#[cfg(test)]
+mod tests;

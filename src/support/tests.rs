@@ -1,39 +1,12 @@
 //! Tests of the support builder: chamfer geometry, manifoldness, shells, errors, STL.
 
 use super::*;
-use crate::mesh::Edge;
 use std::collections::HashMap;
 
-/// Build a `Mesh` (edges, face_edges) from an oriented face list.
+/// A `Mesh` (edges, face_edges) of an oriented face list, built by the loader's own
+/// topology; the tests' faces are consistently oriented and manifold by construction.
 pub(super) fn make_mesh(vertices: Vec<DVec3>, faces: Vec<[usize; 3]>) -> Mesh {
-    let mut edges: Vec<Edge> = Vec::new();
-    let mut map: HashMap<(usize, usize), usize> = HashMap::new();
-    let mut face_edges = Vec::new();
-    for (f, face) in faces.iter().enumerate() {
-        let mut fe = [0; 3];
-        for k in 0..3 {
-            let (a, b) = (face[k], face[(k + 1) % 3]);
-            let key = (a.min(b), a.max(b));
-            let e = match map.get(&key) {
-                Some(&e) => {
-                    assert_eq!(edges[e].v, [b, a], "inconsistent orientation");
-                    assert!(edges[e].faces.1.is_none(), "non-manifold edge");
-                    edges[e].faces.1 = Some(f);
-                    e
-                }
-                None => {
-                    edges.push(Edge {
-                        v: [a, b],
-                        faces: (f, None),
-                    });
-                    map.insert(key, edges.len() - 1);
-                    edges.len() - 1
-                }
-            };
-            fe[k] = e;
-        }
-        face_edges.push(fe);
-    }
+    let (edges, face_edges) = crate::mesh::validate::topology(&faces);
     Mesh {
         vertices,
         faces,

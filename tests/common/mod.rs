@@ -29,6 +29,23 @@ pub fn run_ok(args: &[&str], label: &str) -> Output {
     out
 }
 
+/// Runs pcbend on `mesh`, writing `board` and the report `r.json` beside it, with `extra`
+/// flags and `-q`; fails the test (with `label`) unless it succeeded; returns the report.
+pub fn run_report(mesh: &Path, board: &Path, extra: &[&str], label: &str) -> serde_json::Value {
+    let rep = board.with_file_name("r.json");
+    let mut args = vec![
+        mesh.to_str().unwrap(),
+        "-o",
+        board.to_str().unwrap(),
+        "--report",
+        rep.to_str().unwrap(),
+        "-q",
+    ];
+    args.extend_from_slice(extra);
+    run_ok(&args, label);
+    serde_json::from_slice(&read(&rep)).unwrap()
+}
+
 /// A fresh scratch directory for one test.
 pub fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("pcbend-test-{}-{name}", std::process::id()));
