@@ -4,8 +4,9 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use pcbend::pipeline::{Config, build_board, circuit, design};
-use pcbend::unfold::Heuristic;
+use pcbend::Heuristic;
+use pcbend::testing::pipeline::build_board;
+use pcbend::{Config, circuit, design};
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.total_cmp(b));
@@ -54,18 +55,17 @@ fn main() {
     for (label, path, h) in cases {
         let mut cfg = Config::new(path.clone(), "bench.kicad_pcb".into());
         cfg.unfold.heuristic = h;
-        let load = time(20, || pcbend::mesh::load(&path, 1.0).unwrap());
-        let mesh = pcbend::mesh::load(&path, 1.0).unwrap().mesh;
+        let load = time(20, || pcbend::load_mesh(&path, 1.0).unwrap());
+        let mesh = pcbend::load_mesh(&path, 1.0).unwrap().mesh;
         let unfold = time(10, || {
-            pcbend::unfold::unfold(&mesh, &cfg.unfold, &pcbend::rules::DesignRules::default())
-                .unwrap()
+            pcbend::testing::unfold(&mesh, &cfg.unfold, &pcbend::DesignRules::default()).unwrap()
         });
         let d = design(mesh.clone(), "bench", &cfg).unwrap();
         let board = time(20, || {
             build_board(&d.mesh, &d.sheet, "bench", &cfg.unfold.hinge)
         });
         let text = time(20, || {
-            pcbend::kicad::write::board_text(&d.board, &cfg.rules)
+            pcbend::testing::kicad::board_text(&d.board, &cfg.rules)
         });
         println!(
             "{:<32} {:>6} {:>8} {:>10.3} {:>10.3} {:>10.3} {:>10.3}",
@@ -99,7 +99,7 @@ fn main() {
             let mut cfg = Config::new(path.clone(), "bench.kicad_pcb".into());
             cfg.unfold.heuristic = h;
             cfg.module = module.into();
-            let mesh = pcbend::mesh::load(&path, 1.0).unwrap().mesh;
+            let mesh = pcbend::load_mesh(&path, 1.0).unwrap().mesh;
             let t = Instant::now();
             let mut d = design(mesh, "bench", &cfg).unwrap();
             let unfold = t.elapsed().as_secs_f64() * 1e3;
@@ -107,11 +107,13 @@ fn main() {
             circuit(&mut d, &cfg).unwrap();
             let c = d.circuit.as_ref().unwrap();
             let circ = t.elapsed().as_secs_f64();
-            let text_ms = time(3, || pcbend::kicad::write::board_text(&d.board, &cfg.rules));
+            let text_ms = time(3, || {
+                pcbend::testing::kicad::board_text(&d.board, &cfg.rules)
+            });
             if module == "small" && m == "dome-081" {
                 light_bench(&d, c);
             }
-            let mb = pcbend::kicad::write::board_text(&d.board, &cfg.rules).len() as f64 / 1e6;
+            let mb = pcbend::testing::kicad::board_text(&d.board, &cfg.rules).len() as f64 / 1e6;
             println!(
                 "{:<24} {:>6} {:>7} {:>11.1} {:>11.2} {:>12.1} {:>10.1}",
                 m, module, c.counts.r#final, unfold, circ, text_ms, mb
@@ -121,10 +123,13 @@ fn main() {
 }
 
 /// A frame of each example shader on a real 2000+ LED map (dome-081, small modules).
-fn light_bench(d: &pcbend::pipeline::Design, c: &pcbend::pipeline::Circuit) {
+fn light_bench(d: &pcbend::Design, c: &pcbend::Circuit) {
     use pcbend::light::map::LedMap;
     use pcbend::light::shader::Shader;
-    let json = pcbend::ledmap::json(&pcbend::ledmap::build(&d.mesh, &d.sheet, &c.leds, None));
+    let json = pcbend::testing::ledmap::json(&pcbend::testing::ledmap::build(
+        &d.mesh, &d.sheet, &c.leds, None,
+    ))
+    .expect("LED map serialises");
     let map = LedMap::parse(&json).expect("LED map parses");
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/shaders");
     let mut rows = Vec::new();

@@ -7,8 +7,8 @@ use std::rc::Rc;
 use std::time::Instant;
 
 use glam::DVec2;
-use pcbend::circuit::place::{PlaceInput, lattice_counts, place};
 use pcbend::light::{Geodesic, Preview, Shader, View, write_gif};
+use pcbend::testing::circuit::place::{PlaceInput, lattice_counts, place};
 
 const SMALL: DVec2 = DVec2::new(5.11, 3.46);
 const BIG: DVec2 = DVec2::new(10.0, 5.8);
@@ -98,7 +98,7 @@ fn placer() {
 
 fn light() {
     let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/shaders");
-    let map = pcbend::testmesh::synthetic_led_map(2000, 6);
+    let map = pcbend::testing::synthetic_led_map(2000, 6);
     println!();
     let t0 = Instant::now();
     let geo = Rc::new(Geodesic::new(&map));
@@ -144,7 +144,45 @@ fn light() {
     );
 }
 
+/// The self-intersection check of mesh validation (`mesh::intersect`): every input mesh goes
+/// through it before any other work. Closed meshes from 20 to 20,480 faces, and the paper's
+/// dome when the shared meshes are there.
+fn validator() {
+    use pcbend::testing::{icosahedron, icosphere, mesh::first_crossing, torus};
+    println!("self-intersection check (sweep and prune + rayon), best of 5");
+    println!("{:<34} {:>7} {:>9}", "mesh", "faces", "ms");
+    let mut cases = vec![
+        ("icosahedron".to_string(), icosahedron(35.0)),
+        (
+            "icosphere, 4 subdivisions".to_string(),
+            icosphere(60.0, 4, 0.0, 1),
+        ),
+        ("torus 100 x 50".to_string(), torus(60.0, 20.0, 100, 50)),
+        (
+            "icosphere, 5 subdivisions".to_string(),
+            icosphere(60.0, 5, 0.0, 1),
+        ),
+    ];
+    let shared = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/meshes");
+    for name in ["dome-081.off", "sqtorus-048.off"] {
+        if let Ok(l) = pcbend::load_mesh(&shared.join(name), 1.0) {
+            cases.insert(1, (name.to_string(), l.mesh));
+        }
+    }
+    for (name, m) in &cases {
+        let mut best = f64::INFINITY;
+        for _ in 0..5 {
+            let t = Instant::now();
+            let c = first_crossing(&m.vertices, &m.faces);
+            best = best.min(ms(t));
+            assert!(c.is_none(), "{name} crosses itself: {c:?}");
+        }
+        println!("{name:<34} {:>7} {best:>9.3}", m.faces.len());
+    }
+}
+
 fn main() {
+    validator();
     placer();
     light();
 }

@@ -1,12 +1,15 @@
 //! The library's error type and the process exit codes the CLI documents.
 
+use crate::circuit::module::ModuleError;
 use crate::kicad::cli::CliError;
 use crate::mesh::MeshError;
 use crate::rules::RulesError;
 use crate::support::SupportError;
 use crate::unfold::UnfoldError;
 
+/// Why a run failed. New stages add variants, so a match needs a `_` arm.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     #[error(transparent)]
     Mesh(#[from] MeshError),
@@ -24,6 +27,13 @@ pub enum Error {
     Panel(#[from] crate::panel::PanelError),
     #[error(transparent)]
     Rules(#[from] crate::rules::RulesError),
+    /// A `--module FILE` that cannot be read or parsed (exit 3) or describes a module that
+    /// cannot be (exit 2).
+    #[error("--module {name}: {source}")]
+    Module {
+        name: String,
+        source: crate::circuit::module::ModuleError,
+    },
     #[error("the fold-back check failed: {0}")]
     FoldBack(String),
     #[error(
@@ -102,6 +112,10 @@ impl Error {
             Error::Panel(_) => exit::INCOMPATIBLE,
             Error::Rules(RulesError::Read { .. } | RulesError::Parse { .. }) => exit::INPUT,
             Error::Rules(_) => exit::USAGE,
+            Error::Module { source, .. } => match source {
+                ModuleError::Io { .. } | ModuleError::Json { .. } => exit::INPUT,
+                ModuleError::Invalid { .. } => exit::USAGE,
+            },
             Error::Write(_) => exit::OUTPUT,
             Error::Kicad(_) => exit::KICAD,
             Error::FoldBack(_) => exit::INTERNAL,

@@ -48,7 +48,7 @@ fn placements(b: &Board) -> Vec<(&str, f64, f64, f64, f64)> {
 
 /// JLCPCB BOM: `Comment,Designator,Footprint,LCSC Part #` — one row per part kind, at most
 /// 200 designators per row (JLC's limit). Hand-soldered THT parts are left out.
-pub fn jlc_bom(b: &Board) -> String {
+pub(crate) fn jlc_bom(b: &Board) -> String {
     let mut groups: BTreeMap<(String, String, String), Vec<String>> = BTreeMap::new();
     for f in assembled(b) {
         groups
@@ -67,7 +67,7 @@ pub fn jlc_bom(b: &Board) -> String {
 
 /// JLCPCB CPL: `Designator,Mid X,Mid Y,Layer,Rotation` in mm, Y up, from the lower-left
 /// corner of the board outline; the rotation adds each part's JLC offset (module data).
-pub fn jlc_cpl(b: &Board) -> String {
+pub(crate) fn jlc_cpl(b: &Board) -> String {
     let mut s = String::from("Designator,Mid X,Mid Y,Layer,Rotation\n");
     for (r, x, y, a, off) in placements(b) {
         s += &format!("{r},{x:.4},{y:.4},Top,{}\n", cpl_angle(a + off));
@@ -77,7 +77,7 @@ pub fn jlc_cpl(b: &Board) -> String {
 
 /// PCBWay centroid file: `Designator,Mid X,Mid Y,Layer,Rotation`, KiCad's own angles (PCBWay
 /// reads them against the footprint and the assembly drawing, not against a reel model).
-pub fn pcbway_cpl(b: &Board) -> String {
+pub(crate) fn pcbway_cpl(b: &Board) -> String {
     let mut s = String::from("Designator,Mid X,Mid Y,Layer,Rotation\n");
     for (r, x, y, a, _) in placements(b) {
         s += &format!("{r},{x:.4},{y:.4},Top,{}\n", cpl_angle(a));
@@ -86,7 +86,7 @@ pub fn pcbway_cpl(b: &Board) -> String {
 }
 
 /// PCBWay BOM (KiKit's column set).
-pub fn pcbway_bom(b: &Board) -> String {
+pub(crate) fn pcbway_bom(b: &Board) -> String {
     let mut groups: BTreeMap<(String, String), Vec<&PlacedFootprint>> = BTreeMap::new();
     for f in parts(b) {
         groups
@@ -120,7 +120,7 @@ pub fn pcbway_bom(b: &Board) -> String {
 }
 
 /// The order parameters a maker types into a fab's order form, and what the files assume.
-pub fn order_notes(b: &Board, rules: &DesignRules, stem: &str, assembly: &str) -> String {
+pub(crate) fn order_notes(b: &Board, rules: &DesignRules, stem: &str, assembly: &str) -> String {
     let bb = b.bbox();
     let size = bb.max - bb.min;
     let mut kinds: BTreeMap<(String, String, bool), usize> = BTreeMap::new();
@@ -194,7 +194,7 @@ pub fn order_notes(b: &Board, rules: &DesignRules, stem: &str, assembly: &str) -
 }
 
 /// Writes the package; returns the files written.
-pub fn write_package(
+pub(crate) fn write_package(
     board_path: &Path,
     b: &Board,
     rules: &DesignRules,
@@ -308,7 +308,7 @@ fn crc32(data: &[u8]) -> u32 {
 
 /// A ZIP archive with stored (uncompressed) entries: every fab house accepts it, and it
 /// needs no compression library.
-pub fn store_zip(entries: &[(String, Vec<u8>)]) -> Vec<u8> {
+pub(crate) fn store_zip(entries: &[(String, Vec<u8>)]) -> Vec<u8> {
     let mut out = Vec::new();
     let mut central = Vec::new();
     for (name, data) in entries {

@@ -52,9 +52,9 @@ impl Embed {
 
 /// Relative part of [`tolerance`]: rounding in the unfolder grows with the coordinates, so
 /// the allowed error is this fraction of the model's bounding-box diagonal.
-pub const RELATIVE_TOLERANCE: f64 = 1e-9;
+pub(crate) const RELATIVE_TOLERANCE: f64 = 1e-9;
 /// Least allowed error, mm (what every model of a printable size gets).
-pub const MIN_TOLERANCE: f64 = 1e-6;
+pub(crate) const MIN_TOLERANCE: f64 = 1e-6;
 
 /// The fold-back tolerance for `mesh`, mm: [`RELATIVE_TOLERANCE`] × its bounding-box
 /// diagonal, never below [`MIN_TOLERANCE`] (1e-6 mm for anything under 1 m).

@@ -11,18 +11,18 @@ use crate::unfold::{PlacedFace, Sheet};
 
 /// Height of the face numbers on the bottom silkscreen, mm (the LED runs below them keep
 /// their 1 mm).
-pub const SILK_NUMBER_SIZE: f64 = 1.0;
+pub(crate) const SILK_NUMBER_SIZE: f64 = 1.0;
 
 /// The number a face carries on the support and on the board: its 0-based mesh index, as in
 /// every message and in `--dump-stages`.
-pub fn face_number(face: usize) -> String {
+pub(crate) fn face_number(face: usize) -> String {
     face.to_string()
 }
 
 /// The bottom-silkscreen label of face `f`: its number, then `runs` (the LEDs it carries,
 /// one run a line; empty for none), at the trimmed triangle's centroid, upright in the
 /// sheet (mirrored, as bottom text is).
-pub fn face_note(f: &PlacedFace, runs: &str) -> Note {
+pub(crate) fn face_note(f: &PlacedFace, runs: &str) -> Note {
     let c = (f.trimmed[0] + f.trimmed[1] + f.trimmed[2]) / 3.0;
     let text = if runs.is_empty() {
         face_number(f.face)
@@ -38,7 +38,7 @@ pub fn face_note(f: &PlacedFace, runs: &str) -> Note {
 }
 
 /// Face numbers on a board without LEDs (outline only).
-pub fn number_faces(board: &mut Board, sheet: &Sheet) {
+pub(crate) fn number_faces(board: &mut Board, sheet: &Sheet) {
     for p in &sheet.patches {
         for f in &p.faces {
             board.silk_bottom.push(face_note(f, ""));
@@ -48,7 +48,7 @@ pub fn number_faces(board: &mut Board, sheet: &Sheet) {
 
 /// The engraved number of every face, standing the way the board's bottom text on that
 /// face does (the sheet's +y folded onto the face).
-pub fn face_labels(mesh: &Mesh, sheet: &Sheet) -> Vec<FaceLabel> {
+pub(crate) fn face_labels(mesh: &Mesh, sheet: &Sheet) -> Vec<FaceLabel> {
     (0..mesh.faces.len())
         .map(|f| {
             let t = sheet.face(f).trimmed;
@@ -68,7 +68,7 @@ pub fn face_labels(mesh: &Mesh, sheet: &Sheet) -> Vec<FaceLabel> {
 /// and `depth`, how far its pins and solder reach behind the board. `connectors` gives each
 /// connector's face and reference (`J1`, …); one the board does not carry (`--place-only`)
 /// gets no pocket.
-pub fn pockets(
+pub(crate) fn pockets(
     mesh: &Mesh,
     sheet: &Sheet,
     board: &Board,
@@ -104,7 +104,7 @@ pub fn pockets(
 /// breadth-first from it: every fold lays a face next to one already glued, nearest the
 /// connector first (ties in the board's own face order). A hint, not a proof that no other
 /// order is easier.
-pub fn fold_order(mesh: &Mesh, sheet: &Sheet, support: Option<&Support>) -> String {
+pub(crate) fn fold_order(mesh: &Mesh, sheet: &Sheet, support: Option<&Support>) -> String {
     let mut s = String::from(
         "\nAssembly (a hint)\n-----------------\n\
          Every face's number is engraved on the support and printed on the board's back \

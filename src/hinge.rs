@@ -49,7 +49,7 @@ impl Default for HingeSpec {
 /// Inset of the data I/O point from the trimmed edge on the wide side of a half hinge: the
 /// chain planner puts it there, and the unfolder shrinks the wide side so its stub clears
 /// the face's other edges.
-pub const DATA_INSET_WIDE: f64 = 0.75;
+pub(crate) const DATA_INSET_WIDE: f64 = 0.75;
 
 /// Which end of a hinge (sign of `s`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -338,9 +338,9 @@ impl HingeSpec {
 }
 
 /// Bend-limit data of the paper's Fig. 5 (linear fits of the authors' measurements).
-pub mod bend {
+pub(crate) mod bend {
     /// Safe bending angle of a full hinge of length `len` mm, in degrees.
-    pub fn full_safe_angle_deg(len: f64) -> f64 {
+    pub(crate) fn full_safe_angle_deg(len: f64) -> f64 {
         if len < 9.0 {
             0.0
         } else if len > 21.0 {
@@ -350,11 +350,11 @@ pub mod bend {
         }
     }
     /// Shortest hinge that bends `angle_deg` safely.
-    pub fn safe_length(angle_deg: f64) -> f64 {
+    pub(crate) fn safe_length(angle_deg: f64) -> f64 {
         9.0 + 12.0 * angle_deg / 180.0
     }
     /// Half hinges are used below 40 % of the full hinge's safe angle (Fig. 5, green).
-    pub const HALF_FRACTION: f64 = 0.4;
+    pub(crate) const HALF_FRACTION: f64 = 0.4;
 }
 
 #[cfg(test)]

@@ -19,16 +19,16 @@
 use serde::{Deserialize, Serialize};
 
 pub mod object;
-pub mod ring;
+pub(crate) mod ring;
 
 use crate::circuit::Led;
 use crate::mesh::Mesh;
 use crate::unfold::Sheet;
 
 /// The format this version writes.
-pub const FORMAT: &str = "pcbend-ledmap-2";
+pub(crate) const FORMAT: &str = "pcbend-ledmap-2";
 /// Every format this version reads.
-pub const READS: [&str; 2] = ["pcbend-ledmap-1", FORMAT];
+pub(crate) const READS: [&str; 2] = ["pcbend-ledmap-1", FORMAT];
 
 /// One LED of the chain (positions in mm, 0-based indices).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -159,11 +159,13 @@ pub fn build(mesh: &Mesh, sheet: &Sheet, leds: &[Led], limit_a: Option<f64>) -> 
     }
 }
 
-pub fn json(m: &LedMapFile) -> String {
-    serde_json::to_string_pretty(m).unwrap_or_default() + "\n"
+/// The map as the JSON file holds it. (Serialising plain numbers and strings does not fail;
+/// if it ever did, the caller says so rather than writing an empty map.)
+pub fn json(m: &LedMapFile) -> Result<String, serde_json::Error> {
+    serde_json::to_string_pretty(m).map(|s| s + "\n")
 }
 
-pub fn csv(m: &LedMapFile) -> String {
+pub(crate) fn csv(m: &LedMapFile) -> String {
     let mut s = String::from("index,reference,patch,face,board_x,board_y,angle,x,y,z,nx,ny,nz\n");
     for l in &m.leds {
         s += &format!(
@@ -197,10 +199,13 @@ mod tests {
             "position":[0,0,0],"normal":[0,0,1]}],"mesh":{"vertices":[],"faces":[]}}"#;
         let m = LedMapFile::parse(v1).unwrap();
         assert_eq!(m.leds[0].module_board, None);
-        let back = LedMapFile::parse(&json(&LedMapFile {
-            format: FORMAT.into(),
-            ..m.clone()
-        }))
+        let back = LedMapFile::parse(
+            &json(&LedMapFile {
+                format: FORMAT.into(),
+                ..m.clone()
+            })
+            .unwrap(),
+        )
         .unwrap();
         assert_eq!(back.leds, m.leds);
         assert!(LedMapFile::parse(&v1.replace("ledmap-1", "ledmap-9")).is_err());

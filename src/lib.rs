@@ -6,51 +6,119 @@
 //! 3D-printed support, and the result is written as a KiCad board.
 //!
 //! ```text
-//! mesh::load ──► Mesh ──► unfold::unfold ──► Sheet ──┬──► foldback::check, slabs::check  (proofs)
-//!                 │                                   ├──► outline::patch_outline ──► Board (Edge.Cuts)
-//!                 │                                   └──► circuit::chain::plan ──► FaceTask per face
-//!                 │     circuit::solve::layout_face: place ─► order ─► verify ──► FaceLayout
-//!                 │     circuit::assemble ──► footprints, tracks, vias, zones ──► Board, Led ──► power::analyse
-//!                 │     diffuser::build (Sheet, FaceLayouts, part heights) ──► TriMesh (diffuser STL)
-//!                 ├──► assembly::{face_labels, pockets} ─► support::build_assembly_support ──► Support (TriMesh STL)
+//!                       Config.rules: one DesignRules per run, read by every stage marked (R)
+//! mesh::load ──► Mesh ──► unfold::unfold (R) ──► Sheet ──┬──► foldback::check, slabs::check (R)  (proofs)
+//!                 │                                       ├──► outline::build_board (patch_outline per patch) ──► Board (Edge.Cuts)
+//!                 │                                       └──► circuit::chain::plan (R) ──► FaceTask per face
+//!                 │     circuit::solve::layout_face (R): place ─► order ─► verify ──► FaceLayout
+//!                 │     circuit::emit (R) ──► footprints, tracks, vias, hinge copper, pours ──► Board; Led ──► power::analyse (R)
+//!                 │     diffuser::build (Sheet, FaceLayouts, part heights, board thickness) ──► Diffuser (STL)
+//!                 ├──► guide::{face_labels, pockets} ─► support::build_assembly_support ──► Support (TriMesh STL)
 //!                 └──► ledmap::build (with Sheet, Led) ──► LedMapFile (json, csv)
-//! Board ──► fill::fill_zones (filled_polygons) ──► patches::split (one Board per patch) ──► kicad::board_files ──┐
-//! TriMesh, LedMapFile, svg ──────────────────────────────────────────────────────────────────────────────────────┴──► output::write_all ──► kicad::cli (--drc) ──► fab (--fab)
-//! NAME.leds.json ──► light (pcbend light: shaders, previews, DDP/serial, map exports)
+//! Board ──► fill::fill_zones (R) ──► patches::split (one Board per patch) ──► panel::build (R, --panel) ──► kicad::board_files (R) ──┐
+//! TriMesh, LedMapFile, svg ────────────────────────────────────────────────────────────────────────────────────────────────────────┴──► output::write_all ──► kicad::cli (--drc) ──► fab (R, --fab; guide::fold_order)
+//! NAME.leds.json ──► light (pcbend light: shaders, previews, DDP/serial, map exports); pcbend assemble (light::tile) ──► assembly file
 //! ```
 //!
-//! Each stage is a plain function from immutable input to plain data; [`pipeline::run`]
+//! Each stage is a plain function from immutable input to plain data; [`run`]
 //! strings them together for the CLI. `docs/ARCHITECTURE.md` has the same picture, the data
 //! between the stages, who owns what, and where to add an output or a module type.
 
-pub mod board;
-pub mod circuit;
-pub mod diffuser;
-pub mod error;
-pub(crate) mod fab;
-pub mod fill;
-pub mod foldback;
-pub mod geom;
-pub mod guide;
-pub mod hinge;
-pub mod kicad;
-pub mod ledmap;
-pub mod light;
-pub mod mesh;
-pub(crate) mod outline;
-pub mod output;
-pub mod panel;
-pub mod patches;
-pub mod path;
-pub mod pipeline;
-pub mod power;
-pub mod report;
-pub mod rules;
-pub mod slabs;
-pub mod support;
-pub(crate) mod svg;
-#[doc(hidden)]
-pub mod testmesh;
-pub mod unfold;
+#![warn(unreachable_pub)]
 
-pub use error::Error;
+// Every stage is private to the crate; what a program embedding pcbend uses is re-exported
+// below, and `light` (the light-programming library behind `pcbend light`) keeps its own
+// surface in `light/mod.rs`.
+mod board;
+mod circuit;
+mod diffuser;
+mod error;
+mod fab;
+mod fill;
+mod foldback;
+mod geom;
+mod guide;
+mod hinge;
+mod kicad;
+mod ledmap;
+pub mod light;
+mod mesh;
+mod outline;
+mod output;
+mod panel;
+mod patches;
+mod path;
+mod pipeline;
+mod power;
+mod report;
+mod rules;
+mod slabs;
+mod support;
+mod svg;
+mod testmesh;
+mod unfold;
+
+/// Placer and router effort, seed and threads.
+pub use circuit::solve::SolveOptions;
+/// The 3D-printed diffuser.
+pub use diffuser::DiffuserOptions;
+/// A run's typed failure; `exit` holds the CLI's documented exit codes.
+pub use error::{Error, exit};
+/// Running `kicad-cli` (DRC) and reading its JSON report.
+pub use kicad::cli::DrcSummary;
+/// Read an OBJ, OFF or STL mesh in mm; a `Mesh` is validated (manifold, non-degenerate).
+pub use mesh::{Loaded, Mesh, load as load_mesh};
+/// The whole run (`run`), or its first stages for tools that stop early (`design`, `circuit`).
+pub use pipeline::{Circuit, Config, Design, circuit, design, run};
+/// What a run measured: the `--report` JSON as data.
+pub use report::Report;
+/// The fab's rule set every stage reads (`--rules jlcpcb|pcbway|FILE.json`).
+pub use rules::{DesignRules, RulesError};
+/// The 3D-printed support the board folds onto, and the triangle mesh type of printed parts.
+pub use support::{SupportOptions, TriMesh};
+/// How the mesh is cut into patches and hinges.
+pub use unfold::{Heuristic, MaxBoard, UnfoldOptions};
+
+/// Internal stages reached by pcbend's own integration tests and benchmarks. Not a stable
+/// interface: nothing here is promised to a library user.
+#[doc(hidden)]
+pub mod testing {
+    pub use crate::testmesh::*;
+    pub use crate::unfold::unfold;
+    pub mod board {
+        pub use crate::board::PlacedFootprint;
+    }
+    pub mod circuit {
+        pub use crate::circuit::{module, order::Item, place};
+    }
+    pub mod foldback {
+        pub use crate::foldback::{check, tolerance};
+    }
+    pub mod slabs {
+        pub use crate::slabs::check;
+    }
+    pub mod geom {
+        pub use crate::geom::*;
+    }
+    pub mod hinge {
+        pub use crate::hinge::HingeKind;
+    }
+    pub mod mesh {
+        pub use crate::mesh::{Crossing, first_crossing};
+    }
+    pub mod kicad {
+        pub use crate::kicad::cli::{find, parse_report};
+        pub use crate::kicad::footprint;
+        pub use crate::kicad::write::board_text;
+    }
+    pub mod ledmap {
+        pub use crate::ledmap::{build, json, object, ring::boundary_loops};
+    }
+    pub mod pipeline {
+        pub use crate::pipeline::{build_board, build_diffuser, compute, load_module, orient_open};
+    }
+    pub mod support {
+        pub use crate::support::print::{CLEARANCE, ENGRAVE_DEPTH};
+        pub use crate::support::{SupportHinge, build_support, stl_bytes_titled};
+    }
+}

@@ -5,12 +5,12 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use pcbend::circuit::solve::SolveOptions;
-use pcbend::diffuser::DiffuserOptions;
-use pcbend::error::exit;
-use pcbend::pipeline::{Config, run};
-use pcbend::support::SupportOptions;
-use pcbend::unfold::{Heuristic, UnfoldOptions};
+use pcbend::DiffuserOptions;
+use pcbend::SolveOptions;
+use pcbend::SupportOptions;
+use pcbend::exit;
+use pcbend::{Config, run};
+use pcbend::{Heuristic, UnfoldOptions};
 
 /// Turn a triangle mesh into a foldable LED circuit board (KiCad), its support and a report.
 /// The defaults are those of the library's `Default` impls.
@@ -64,7 +64,7 @@ struct BoardArgs {
     /// Largest board, WxH mm (e.g. 150x150): the unfolder makes patches that each fit, in
     /// any rotation, with as few patches as it can; each is also written as NAME-pK.kicad_pcb.
     #[arg(long, value_name = "WxH")]
-    max_board: Option<pcbend::unfold::MaxBoard>,
+    max_board: Option<pcbend::MaxBoard>,
     /// Also write NAME-panel.kicad_pcb: every patch board in a fab panel (5 mm rails, tabs
     /// with mouse bites, tooling holes, fiducials), checked by --drc.
     #[arg(long)]
@@ -150,7 +150,7 @@ fn main() -> ExitCode {
 fn make_board(cli: BoardArgs) -> i32 {
     let mesh = cli.mesh.clone().unwrap_or_default(); // required by clap without a subcommand
     let mut cfg = Config::new(mesh, cli.output.clone());
-    cfg.rules = match pcbend::rules::DesignRules::from_arg(&cli.rules) {
+    cfg.rules = match pcbend::DesignRules::from_arg(&cli.rules) {
         Ok(r) => r,
         Err(e) => {
             let e = pcbend::Error::from(e);

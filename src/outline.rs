@@ -12,7 +12,7 @@ use crate::unfold::{Patch, PlacedHinge, Sheet};
 
 /// Contours of one patch: `outer` is counter-clockwise, `holes` are the inner slots.
 #[derive(Clone, Debug, Default)]
-pub struct Outline {
+pub(crate) struct Outline {
     pub outer: ArcPath,
     pub holes: Vec<ArcPath>,
 }
@@ -87,7 +87,7 @@ impl Ctx<'_> {
 }
 
 /// Traces the outline of a patch.
-pub fn patch_outline(patch: &Patch, spec: &HingeSpec, face_edges: &[[usize; 3]]) -> Outline {
+pub(crate) fn patch_outline(patch: &Patch, spec: &HingeSpec, face_edges: &[[usize; 3]]) -> Outline {
     let idx = patch
         .faces
         .iter()
@@ -129,11 +129,11 @@ pub fn patch_outline(patch: &Patch, spec: &HingeSpec, face_edges: &[[usize; 3]])
 
 /// Shortest step KiCad accepts in an outline comfortably (it flags segments of a few hundred
 /// nanometres as malformed). Shorter steps are merged into their predecessor.
-pub const MIN_STEP: f64 = 0.005;
+pub(crate) const MIN_STEP: f64 = 0.005;
 
 /// Removes steps shorter than [`MIN_STEP`] by moving the previous step's end onto theirs,
 /// keeping the contour closed and connected.
-pub fn simplify(p: &mut ArcPath) {
+pub(crate) fn simplify(p: &mut ArcPath) {
     let mut out: Vec<crate::path::Step> = Vec::with_capacity(p.steps.len());
     let mut prev = p.start;
     for st in &p.steps {

@@ -34,7 +34,7 @@ impl OutputError {
 }
 
 /// A file to write: where, and its bytes.
-pub type OutFile = (PathBuf, Vec<u8>);
+pub(crate) type OutFile = (PathBuf, Vec<u8>);
 
 /// The temporary name a file is written under before the rename: hidden, beside it (the
 /// rename stays on one file system), unique to this process.
@@ -53,7 +53,7 @@ fn write_synced(path: &Path, data: &[u8]) -> std::io::Result<()> {
 }
 
 /// Creates the folders the files go in.
-pub fn create_parents(files: &[OutFile]) -> Result<(), OutputError> {
+pub(crate) fn create_parents(files: &[OutFile]) -> Result<(), OutputError> {
     for (p, _) in files {
         if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, e))?;
@@ -63,7 +63,7 @@ pub fn create_parents(files: &[OutFile]) -> Result<(), OutputError> {
 }
 
 /// Writes a set of files all-or-nothing (see the module docs); creates missing folders.
-pub fn write_all(files: &[OutFile]) -> Result<(), OutputError> {
+pub(crate) fn write_all(files: &[OutFile]) -> Result<(), OutputError> {
     create_parents(files)?;
     let mut tmps: Vec<PathBuf> = Vec::with_capacity(files.len());
     let cleanup = |tmps: &[PathBuf]| {
@@ -90,7 +90,7 @@ pub fn write_all(files: &[OutFile]) -> Result<(), OutputError> {
 }
 
 /// Writes one file atomically.
-pub fn write_one(path: &Path, data: Vec<u8>) -> Result<(), OutputError> {
+pub(crate) fn write_one(path: &Path, data: Vec<u8>) -> Result<(), OutputError> {
     write_all(&[(path.to_path_buf(), data)])
 }
 

@@ -38,7 +38,7 @@ fn separators(sheet: &Sheet) -> Vec<f64> {
 /// Splits the combined board into one board per patch (none for a one-patch design: the
 /// combined board is that board). Each keeps its items, zone fills and the cables that reach
 /// its connector, and is named `NAME-pK`.
-pub fn split(board: &Board, sheet: &Sheet) -> Vec<PatchBoard> {
+pub(crate) fn split(board: &Board, sheet: &Sheet) -> Vec<PatchBoard> {
     let n = sheet.patches.len();
     if n < 2 {
         return Vec::new();
@@ -107,12 +107,12 @@ pub fn split(board: &Board, sheet: &Sheet) -> Vec<PatchBoard> {
 }
 
 /// The file of patch `k` (0-based) beside the combined board: `NAME-p{k+1}.kicad_pcb`.
-pub fn board_path(combined: &std::path::Path, k: usize) -> std::path::PathBuf {
+pub(crate) fn board_path(combined: &std::path::Path, k: usize) -> std::path::PathBuf {
     sibling(combined, &format!("-p{}", k + 1))
 }
 
 /// A board file beside the combined `NAME.kicad_pcb`: `NAME{suffix}.kicad_pcb`.
-pub fn sibling(combined: &std::path::Path, suffix: &str) -> std::path::PathBuf {
+pub(crate) fn sibling(combined: &std::path::Path, suffix: &str) -> std::path::PathBuf {
     let stem = combined
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())

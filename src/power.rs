@@ -32,13 +32,13 @@ use crate::rules::DesignRules;
 use crate::unfold::Sheet;
 
 /// Copper resistivity at 20 °C, Ω·m (PHYSICAL-FACTS: copper and current).
-pub const COPPER_RESISTIVITY: f64 = 1.72e-8;
+pub(crate) const COPPER_RESISTIVITY: f64 = 1.72e-8;
 /// Supply voltage at the connector the budget assumes (the LEDs' nominal 5 V).
-pub const SUPPLY_V: f64 = 5.0;
+pub(crate) const SUPPLY_V: f64 = 5.0;
 /// Allowed temperature rise of a track for its IPC-2221 ampacity, °C.
-pub const TRACK_RISE_C: f64 = 10.0;
+pub(crate) const TRACK_RISE_C: f64 = 10.0;
 /// Bits per LED and bit rate of the WS2812 protocol: 24 bits at 800 kHz = 30 µs per LED.
-pub const SECONDS_PER_LED: f64 = 24.0 / 800_000.0;
+pub(crate) const SECONDS_PER_LED: f64 = 24.0 / 800_000.0;
 
 /// The `power` key of the report.
 #[derive(Clone, Debug, Default, Serialize, PartialEq)]
@@ -65,14 +65,14 @@ pub struct PowerReport {
 }
 
 /// IPC-2221 current capacity of an external track of `width` mm and `thickness` mm, A.
-pub fn ipc2221_external(width: f64, thickness: f64, rise_c: f64) -> f64 {
+pub(crate) fn ipc2221_external(width: f64, thickness: f64, rise_c: f64) -> f64 {
     let mil = 1.0 / 0.0254;
     let area = (width * mil) * (thickness * mil);
     0.048 * rise_c.powf(0.44) * area.powf(0.725)
 }
 
 /// What the budget needs from the parts.
-pub struct PartRatings {
+pub(crate) struct PartRatings {
     /// Minimum supply voltage of the LED, V.
     pub vdd_min: f64,
     /// Latch (reset) time of the LED, µs.
@@ -95,7 +95,7 @@ struct Node {
 }
 
 /// Runs the budget. `connectors` gives each patch's connector centre on the sheet.
-pub fn analyse(
+pub(crate) fn analyse(
     sheet: &Sheet,
     spec: &HingeSpec,
     rules: &DesignRules,

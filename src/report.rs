@@ -70,7 +70,10 @@ pub struct SupportSummary {
     pub pockets: Vec<PocketSummary>,
 }
 
+/// What a run measured, as `--report` writes it. New keys are added over time, so the
+/// struct cannot be built or matched exhaustively outside pcbend.
 #[derive(Clone, Debug, Default, Serialize)]
+#[non_exhaustive]
 pub struct Report {
     pub input: String,
     pub faces: usize,

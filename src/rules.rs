@@ -2,12 +2,15 @@
 //! thickness the placer, router, hinge builder, KiCad writer and fab notes use.
 //!
 //! A run has exactly one [`DesignRules`] value (`--rules`, [`DesignRules::from_arg`]): the
-//! unfolder, placer, router, ground verifier, hinge copper, fill, board writer, `.kicad_pro`,
-//! panel and fab notes all read that one value, so changing a rule changes every stage.
+//! unfolder, the chain planner (which hands the placer its domain, inset by these rules),
+//! the module check, router, ground verifier, hinge copper, fill, board writer, `.kicad_pro`,
+//! panel and fab notes all read that one value, so changing a rule changes every stage. The
+//! placer itself packs module rectangles whose copper was checked against the rules.
 //!
 //! The default set, [`DesignRules::jlcpcb`], is the paper's rules (reference-facts §11):
 //! 0.2 mm traces and clearance, 0.8/0.4 mm vias, a 1.0 mm mill, on 0.6 mm FR4 with 1 oz
-//! copper — checked against the fabs' published capabilities ([`FAB_CHECKS`]). Where a fab
+//! copper — checked against the fabs' published capabilities ([`FAB_CHECKS`], which also
+//! give `--rules FILE.json` its lower bounds). Where a fab
 //! asks for more than the paper, the rule follows the fab: copper to a routed edge is 0.3 mm,
 //! not the paper's 0.25 mm, because JLCPCB routes to ±0.2 mm and asks for "at least a 0.3 mm
 //! safety margin between any copper and a milled edge"
@@ -49,9 +52,6 @@ pub struct DesignRules {
     /// cut edges at concave folds and panel tabs allow for it.
     pub outline_tolerance: f64,
 }
-
-/// The built-in sets `--rules` names, in the order `--help` lists them.
-pub const BUILTIN: [&str; 2] = ["jlcpcb", "pcbway"];
 
 /// Why a `--rules` value could not be used.
 #[derive(Debug, thiserror::Error)]
@@ -144,28 +144,34 @@ impl DesignRules {
             value,
             why: why.to_string(),
         };
+        // (field, value, lower bound, upper bound); a lower bound of 0.0 is a field the fabs
+        // publish a minimum for, and the least strict fab's figure is used.
         let fields = [
-            ("trace_width", self.trace_width, 0.1, 2.0),
-            ("clearance", self.clearance, 0.1, 2.0),
-            ("edge_clearance", self.edge_clearance, 0.2, 2.0),
+            ("trace_width", self.trace_width, 0.0, 2.0),
+            ("clearance", self.clearance, 0.0, 2.0),
+            ("edge_clearance", self.edge_clearance, 0.0, 2.0),
             ("via_diameter", self.via_diameter, 0.3, 3.0),
-            ("via_drill", self.via_drill, 0.15, 2.0),
-            ("mill", self.mill, 0.8, 3.0),
+            ("via_drill", self.via_drill, 0.0, 2.0),
+            ("mill", self.mill, 0.0, 3.0),
             ("board_thickness", self.board_thickness, 0.2, 3.2),
             ("copper_thickness", self.copper_thickness, 0.012, 0.21),
             ("zone_min_thickness", self.zone_min_thickness, 0.1, 2.0),
             ("max_error", self.max_error, 0.001, 0.1),
             ("outline_tolerance", self.outline_tolerance, 0.0, 1.0),
         ];
-        for (name, v, lo, hi) in fields {
+        for (name, v, sane, hi) in fields {
+            let (lo, why) = match fab_minimum(name) {
+                Some(m) => (
+                    m,
+                    "the lower end is the fabs' published minimum, rules::FAB_CHECKS",
+                ),
+                None => (
+                    sane,
+                    "outside it the value is in the wrong unit or cannot be built",
+                ),
+            };
             if !(v.is_finite() && v >= lo && v <= hi) {
-                return Err(bad(
-                    name,
-                    v,
-                    &format!(
-                        "must lie in {lo}..={hi} mm (the lower end is the fabs' published minimum, see rules::FAB_CHECKS)"
-                    ),
-                ));
+                return Err(bad(name, v, &format!("must lie in {lo}..={hi} mm ({why})")));
             }
         }
         if self.via_drill >= self.via_diameter {
@@ -217,14 +223,26 @@ impl DesignRules {
     }
 }
 
+/// The published minimum for a [`DesignRules`] field: the least strict fab's figure, or `None`
+/// where no fab in [`FAB_CHECKS`] publishes one.
+fn fab_minimum(field: &str) -> Option<f64> {
+    FAB_CHECKS
+        .iter()
+        .filter(|c| c.rules.contains(&field))
+        .map(|c| c.minimum)
+        .reduce(f64::min)
+}
+
 /// Slack the router keeps on top of a clearance where it builds geometry from offsets (corner
 /// detours, stubs), so rounding of the written coordinates cannot eat into the rule.
-pub const ROUTING_MARGIN: f64 = 0.05;
+pub(crate) const ROUTING_MARGIN: f64 = 0.05;
 
 /// One published fab figure the rules were checked against.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct FabCheck {
+pub(crate) struct FabCheck {
     pub fab: &'static str,
+    /// The [`DesignRules`] fields the figure bounds from below.
+    pub rules: &'static [&'static str],
     /// What is limited, in the fab's words.
     pub item: &'static str,
     /// The fab's minimum (mm).
@@ -235,45 +253,52 @@ pub struct FabCheck {
 
 /// The fabs' published limits that bear on pcbend's rules. [`DesignRules::default`] meets or
 /// exceeds every one (a test checks it).
-pub const FAB_CHECKS: [FabCheck; 7] = [
+pub(crate) const FAB_CHECKS: [FabCheck; 7] = [
     FabCheck {
         fab: "JLCPCB",
+        rules: &["trace_width", "clearance"],
         item: "min. track width and spacing, 1 oz, 2 layers",
         minimum: 0.10,
         source: "jlcpcb.com/capabilities/pcb-capabilities",
     },
     FabCheck {
         fab: "JLCPCB",
+        rules: &["edge_clearance"],
         item: "copper clearance from routed board edges",
         minimum: 0.20,
         source: "jlcpcb.com/capabilities/pcb-capabilities (Board Outlines: trace to outline >= 0.2 mm)",
     },
     FabCheck {
         fab: "JLCPCB",
+        rules: &["edge_clearance"],
         item: "safety margin between any copper and a milled edge",
         minimum: 0.30,
         source: "jlcpcb.com/blog/how-to-avoid-damaged-traces-and-pads (regular milling tolerance ±0.2 mm)",
     },
     FabCheck {
         fab: "JLCPCB",
+        rules: &["mill"],
         item: "min. non-plated slot width",
         minimum: 1.0,
         source: "jlcpcb.com/capabilities/pcb-capabilities (Min. Non-Plated Slots 1.0 mm)",
     },
     FabCheck {
         fab: "JLCPCB",
+        rules: &["via_drill"],
         item: "min. via hole size, 2 layers",
         minimum: 0.15,
         source: "jlcpcb.com/capabilities/pcb-capabilities",
     },
     FabCheck {
         fab: "PCBWay",
+        rules: &["trace_width", "clearance"],
         item: "min. track width and spacing",
         minimum: 0.10,
         source: "pcbway.com capabilities (min. manufacturable trace 4 mil / 0.1 mm)",
     },
     FabCheck {
         fab: "PCBWay",
+        rules: &["mill"],
         item: "min. non-plated milled slot width (slot longer than 5 mm)",
         minimum: 0.8,
         source: "pcbway.com help centre: 'The spacing from one hole to another is too narrow'",
@@ -301,33 +326,42 @@ mod tests {
     fn rules_meet_the_fabs_minimums() {
         for r in [DesignRules::jlcpcb(), DesignRules::pcbway()] {
             r.validate().unwrap();
+            let fields = serde_json::to_value(r).unwrap();
             for c in FAB_CHECKS {
-                let ours = if c.item.contains("track") {
-                    r.trace_width.min(r.clearance)
-                } else if c.item.contains("edge") {
-                    r.edge_clearance
-                } else if c.item.contains("slot") {
-                    r.mill
-                } else if c.item.contains("via") {
-                    r.via_drill
-                } else {
-                    panic!("unmatched fab check {}", c.item)
-                };
                 if c.fab == "JLCPCB"
                     && c.item.contains("safety margin")
                     && r == DesignRules::pcbway()
                 {
                     continue; // JLCPCB's own margin; the PCBWay set is the paper's 0.25 mm
                 }
-                assert!(
-                    ours >= c.minimum,
-                    "{} {}: {ours} < {}",
-                    c.fab,
-                    c.item,
-                    c.minimum
-                );
+                assert!(!c.rules.is_empty(), "{} bounds no rule", c.item);
+                for &name in c.rules {
+                    let ours = fields[name].as_f64().unwrap();
+                    assert!(
+                        ours >= c.minimum,
+                        "{} {}: {ours} < {}",
+                        c.fab,
+                        c.item,
+                        c.minimum
+                    );
+                }
             }
         }
+    }
+
+    /// validate's lower bounds are the fabs' published figures where there are some.
+    #[test]
+    fn lower_bounds_come_from_the_fab_table() {
+        assert_eq!(fab_minimum("edge_clearance"), Some(0.2));
+        assert_eq!(fab_minimum("mill"), Some(0.8));
+        assert_eq!(fab_minimum("trace_width"), Some(0.1));
+        assert_eq!(fab_minimum("board_thickness"), None);
+        let thin = DesignRules {
+            mill: 0.79,
+            ..DesignRules::jlcpcb()
+        };
+        let e = thin.validate().unwrap_err().to_string();
+        assert!(e.contains("0.8..=3") && e.contains("FAB_CHECKS"), "{e}");
     }
 
     /// The PCBWay set is the paper's: its hinge copper is the paper's 1.2 mm vcc and 0.8 mm

@@ -10,7 +10,7 @@ use crate::hinge::HingeSpec;
 use crate::unfold::Sheet;
 
 /// `layouts`: placed modules (blue rectangles) and data traces (red) of the circuit stage.
-pub fn sheet_svg(
+pub(crate) fn sheet_svg(
     sheet: &Sheet,
     board: &Board,
     spec: &HingeSpec,

@@ -10,9 +10,9 @@ use std::time::Duration;
 
 use common::{paper_mesh, read, root, run, run_ok, scratch, skip_no_mesh};
 use glam::DVec3;
-use pcbend::ledmap::object::{AssemblyFile, Rigid3, SEAM_TOLERANCE_MM};
-use pcbend::ledmap::ring::boundary_loops;
 use pcbend::light::{Geodesic, LedMap, Shader, output};
+use pcbend::testing::ledmap::boundary_loops;
+use pcbend::testing::ledmap::object::{AssemblyFile, Rigid3, SEAM_TOLERANCE_MM};
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
@@ -206,7 +206,7 @@ fn power_limit_is_the_sum_and_each_board_keeps_its_own() {
         "--max-current",
         &format!("{}", 4.0 * single + 1.0),
     ]);
-    assert_eq!(out.status.code(), Some(pcbend::error::exit::USAGE));
+    assert_eq!(out.status.code(), Some(pcbend::exit::USAGE));
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -330,7 +330,7 @@ fn ddp_sends_each_destination_its_leds_from_offset_0() {
     }
     // plain hosts: one per channel, so two for twelve channels is refused (exit 2)
     let out = live(&[&host(0), &host(1)]);
-    assert_eq!(out.status.code(), Some(pcbend::error::exit::USAGE));
+    assert_eq!(out.status.code(), Some(pcbend::exit::USAGE));
     assert!(String::from_utf8_lossy(&out.stderr).contains("12 channel"));
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -349,7 +349,7 @@ fn bad_assemblies_name_the_problem() {
         let out = run(&["light", s(p), s(&shader), "--frames", "1"]);
         assert_eq!(
             out.status.code(),
-            Some(pcbend::error::exit::INPUT),
+            Some(pcbend::exit::INPUT),
             "{}",
             p.display()
         );
@@ -417,7 +417,7 @@ fn bad_assemblies_name_the_problem() {
         "-o",
         s(&dir.join("x.json")),
     ]);
-    assert_eq!(out.status.code(), Some(pcbend::error::exit::USAGE));
+    assert_eq!(out.status.code(), Some(pcbend::exit::USAGE));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--centre"));
     assert!(!dir.join("x.json").exists(), "nothing written");
     let out = run(&[
@@ -432,7 +432,7 @@ fn bad_assemblies_name_the_problem() {
         "-o",
         s(&dir.join("y.json")),
     ]);
-    assert_eq!(out.status.code(), Some(pcbend::error::exit::INPUT));
+    assert_eq!(out.status.code(), Some(pcbend::exit::INPUT));
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -40,6 +40,7 @@ fn each_bad_mesh_has_its_error_and_exit_code() {
         ("nonmanifold-edge.off", 4, "edge"),
         ("nonmanifold-vertex.off", 4, "vertex 0"),
         ("mobius.off", 4, "orient"),
+        ("self-intersecting.off", 4, "passes through itself"),
     ];
     for (f, code, needle) in cases {
         expect_failure(&[&fixture(f), "-o", b], *code, needle);
@@ -47,6 +48,40 @@ fn each_bad_mesh_has_its_error_and_exit_code() {
         assert!(!dir.join("b.kicad_pro").exists());
     }
     // nothing half-written, not even temporaries
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+}
+
+/// Swapping the positions of any two of the example icosahedron's 12 vertices (all 66 pairs:
+/// 30 neighbours, 30 second neighbours, 6 antipodes) pulls faces through the solid: each is
+/// refused with exit 4, naming two faces, before anything is written.
+#[test]
+fn every_vertex_swap_of_the_icosahedron_is_named_self_intersecting() {
+    let text =
+        std::fs::read_to_string(common::root().join("examples/icosahedron-35mm.off")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let first = lines.iter().position(|l| l.starts_with("12 20")).unwrap() + 1;
+    let dir = common::scratch("swaps");
+    let board = dir.join("b.kicad_pcb");
+    let mut refused = 0;
+    for i in 0..12 {
+        for j in i + 1..12 {
+            let mut l = lines.clone();
+            l.swap(first + i, first + j);
+            let mesh = dir.join(format!("swap-{i}-{j}.off"));
+            std::fs::write(&mesh, l.join("\n")).unwrap();
+            let out = common::run(&[mesh.to_str().unwrap(), "-o", board.to_str().unwrap()]);
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(4), "swap {i}<->{j}: {err}");
+            assert!(
+                err.contains("faces ") && err.contains(" cross or touch at "),
+                "swap {i}<->{j}: {err}"
+            );
+            assert!(!board.exists());
+            std::fs::remove_file(&mesh).unwrap();
+            refused += 1;
+        }
+    }
+    assert_eq!(refused, 66);
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
 }
 
@@ -96,6 +131,21 @@ fn bad_flags_are_usage_errors() {
         2,
         "support-thickness",
     );
+    // a --module file is an input file: missing or unparsable is 3, like the mesh's
+    let missing = dir.join("no-such-module.json");
+    expect_failure(
+        &[ex, "-o", b, "--module", missing.to_str().unwrap()],
+        3,
+        "no-such-module",
+    );
+    let garbled = dir.join("garbled-module.json");
+    std::fs::write(&garbled, "{ not json").unwrap();
+    expect_failure(
+        &[ex, "-o", b, "--module", garbled.to_str().unwrap()],
+        3,
+        "garbled-module",
+    );
+    std::fs::remove_file(&garbled).unwrap();
     let bad_name = dir.join("board.txt");
     expect_failure(&[ex, "-o", bad_name.to_str().unwrap()], 6, ".kicad_pcb");
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
@@ -246,4 +296,44 @@ fn a_mesh_just_under_the_panel_bound_folds_back() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(b.exists());
+}
+
+/// An outline-only run makes an earlier run's LED map wrong, so it is removed, but only
+/// once the new files are all written: a run that fails while writing leaves the map (and
+/// the board it belongs to) as they were.
+#[test]
+fn a_stale_led_map_is_removed_only_after_a_good_write() {
+    let dir = common::scratch("stale-map");
+    let ico = common::root().join("examples/icosahedron-35mm.off");
+    let board = dir.join("ico.kicad_pcb");
+    let map = dir.join("ico.leds.json");
+    let (i, b) = (ico.to_str().unwrap(), board.to_str().unwrap());
+    common::run_ok(&[i, "-o", b], "ico with LEDs");
+    let before = std::fs::read(&map).unwrap();
+    // a support path under a regular file cannot be written: exit 6, nothing touched
+    let blocked = dir.join("ico.kicad_pro").join("s.stl");
+    let out = common::run(&[
+        i,
+        "-o",
+        b,
+        "--outline-only",
+        "--support",
+        blocked.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(6),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        std::fs::read(&map).unwrap(),
+        before,
+        "the map changed on a failed run"
+    );
+    common::run_ok(&[i, "-o", b, "--outline-only"], "ico outline only");
+    assert!(
+        !map.exists() && !dir.join("ico.leds.csv").exists(),
+        "stale map kept"
+    );
 }

@@ -6,12 +6,12 @@
 mod common;
 
 use common::meshgen as gen_;
-use pcbend::circuit::order::Item;
-use pcbend::circuit::place::{PlaceInput, valid};
-use pcbend::geom::{segment_distance, segments_intersect};
-use pcbend::pipeline::{Config, circuit, design};
+use pcbend::testing::circuit::Item;
+use pcbend::testing::circuit::place::{PlaceInput, valid};
+use pcbend::testing::geom::{segment_distance, segments_intersect};
+use pcbend::{Config, circuit, design};
 
-fn check(mesh: pcbend::mesh::Mesh, label: &str, module: &str, seed: u64) {
+fn check(mesh: pcbend::Mesh, label: &str, module: &str, seed: u64) {
     let mut cfg = Config::new("gen.off".into(), "gen.kicad_pcb".into());
     cfg.auto_scale = true;
     cfg.module = module.into();
@@ -19,7 +19,7 @@ fn check(mesh: pcbend::mesh::Mesh, label: &str, module: &str, seed: u64) {
     let mut d = design(mesh, label, &cfg).unwrap_or_else(|e| panic!("{label}: {e}"));
     circuit(&mut d, &cfg).unwrap_or_else(|e| panic!("{label}: {e}"));
     let c = d.circuit.as_ref().unwrap();
-    let m = pcbend::pipeline::load_module(module).unwrap();
+    let m = pcbend::testing::pipeline::load_module(module).unwrap();
     let size = glam::DVec2::new(m.size[0], m.size[1]);
     let mut total = 0;
     for (task, lay) in c.tasks.iter().zip(&c.layouts) {

@@ -15,10 +15,11 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use glam::{DVec2, DVec3};
-use pcbend::diffuser::DiffuserOptions;
-use pcbend::kicad::footprint;
-use pcbend::pipeline::{self, Config, Design};
-use pcbend::support::TriMesh;
+use pcbend::DiffuserOptions;
+use pcbend::TriMesh;
+use pcbend::testing::kicad::footprint;
+use pcbend::testing::pipeline;
+use pcbend::{Config, Design};
 
 type Tri = [DVec3; 3];
 
@@ -171,7 +172,7 @@ fn span(pts: &[DVec2], n: DVec2) -> (f64, f64) {
 }
 
 /// A part's courtyard on the sheet, grown by `by` (counter-clockwise corners).
-fn courtyard(fp: &pcbend::board::PlacedFootprint, by: f64) -> [DVec2; 4] {
+fn courtyard(fp: &pcbend::testing::board::PlacedFootprint, by: f64) -> [DVec2; 4] {
     let (a, b) = footprint::get(&fp.footprint)
         .and_then(|f| f.courtyard())
         .unwrap_or_else(|| panic!("{} has no courtyard", fp.footprint));
@@ -190,9 +191,10 @@ struct ModuleOnBoard {
     half: DVec2,
 }
 
-fn modules(d: &Design, module: &pcbend::circuit::module::Module) -> Vec<ModuleOnBoard> {
+fn modules(d: &Design, module: &pcbend::testing::circuit::module::Module) -> Vec<ModuleOnBoard> {
     let led = module.led_part().unwrap();
-    let mut by_index: BTreeMap<String, Vec<&pcbend::board::PlacedFootprint>> = BTreeMap::new();
+    let mut by_index: BTreeMap<String, Vec<&pcbend::testing::board::PlacedFootprint>> =
+        BTreeMap::new();
     for f in &d.board.footprints {
         let num = f
             .reference
@@ -229,7 +231,7 @@ fn design(mesh: &Path, module: &str) -> (Design, Config) {
     cfg.module = module.into();
     cfg.diffuser = Some("d-diffuser.stl".into());
     let mut warnings = Vec::new();
-    let m = pcbend::mesh::load(mesh, 1.0).unwrap().mesh;
+    let m = pcbend::load_mesh(mesh, 1.0).unwrap().mesh;
     let m = pipeline::orient_open(m, false, &mut warnings).unwrap();
     let (d, _, _) = pipeline::compute(m, "d", &cfg, &mut warnings).unwrap();
     (d, cfg)
@@ -267,7 +269,8 @@ fn has_concave(d: &Design, f: usize) -> bool {
 /// housings stand lower than the diffuser's height (read from the STL).
 fn check(label: &str, d: &Design, cfg: &Config) -> usize {
     let df = pipeline::build_diffuser(d, cfg).unwrap().unwrap();
-    let bytes = pcbend::support::stl_bytes_titled(&df.mesh, "pcbend diffuser test").unwrap();
+    let bytes =
+        pcbend::testing::support::stl_bytes_titled(&df.mesh, "pcbend diffuser test").unwrap();
     let tris = read_stl(&bytes);
     let o: DiffuserOptions = cfg.diffuser_options;
     let board = cfg.rules.board_thickness;

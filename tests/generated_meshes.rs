@@ -4,30 +4,30 @@
 mod common;
 
 use common::meshgen as gen_;
-use pcbend::pipeline::{Config, design};
-use pcbend::unfold::Heuristic;
+use pcbend::Heuristic;
+use pcbend::{Config, design};
 
-fn check(mesh: pcbend::mesh::Mesh, label: &str, h: Heuristic) {
+fn check(mesh: pcbend::Mesh, label: &str, h: Heuristic) {
     let mut cfg = Config::new("gen.off".into(), "gen.kicad_pcb".into());
     cfg.unfold.heuristic = h;
     cfg.auto_scale = true;
     let d = design(mesh, label, &cfg).unwrap_or_else(|e| panic!("{label}: {e}"));
-    let f = pcbend::foldback::check(
+    let f = pcbend::testing::foldback::check(
         &d.mesh,
         &d.sheet,
         &cfg.unfold.hinge,
-        pcbend::foldback::tolerance(&d.mesh),
+        pcbend::testing::foldback::tolerance(&d.mesh),
     )
     .unwrap_or_else(|e| panic!("{label} {h:?}: {e}"));
     assert!(f.min_gap >= cfg.rules.mill - 1e-9, "{label}: {f:?}");
     let u = &cfg.unfold;
-    let slabs = pcbend::slabs::check(
+    let slabs = pcbend::testing::slabs::check(
         &d.mesh,
         &d.sheet,
         cfg.rules.board_thickness,
         u.fab_margin,
         cfg.rules.outline_tolerance,
-        pcbend::foldback::tolerance(&d.mesh),
+        pcbend::testing::foldback::tolerance(&d.mesh),
     )
     .unwrap_or_else(|e| panic!("{label} {h:?}: {e}"));
     assert!(slabs.min_separation >= 0.0, "{label}: {slabs:?}");
@@ -39,15 +39,15 @@ fn check(mesh: pcbend::mesh::Mesh, label: &str, h: Heuristic) {
         .patches
         .iter()
         .flat_map(|p| &p.hinges)
-        .map(|hg| pcbend::support::SupportHinge {
+        .map(|hg| pcbend::testing::support::SupportHinge {
             edge: hg.edge,
             rigid_width: cfg.unfold.hinge.rigid_width(hg.kind),
         })
         .collect();
-    let (s, _) = pcbend::support::build_support(
+    let (s, _) = pcbend::testing::support::build_support(
         &d.mesh,
         &hinges,
-        &pcbend::support::SupportOptions {
+        &pcbend::SupportOptions {
             thickness: 2.0,
             ..Default::default()
         },
@@ -59,8 +59,8 @@ fn check(mesh: pcbend::mesh::Mesh, label: &str, h: Heuristic) {
         "{label} {h:?}: {} faces, {} patches, {} full / {} half, slabs {slabs:?}",
         d.mesh.faces.len(),
         d.sheet.patches.len(),
-        d.sheet.hinge_count(pcbend::hinge::HingeKind::Full),
-        d.sheet.hinge_count(pcbend::hinge::HingeKind::Half)
+        d.sheet.hinge_count(pcbend::testing::hinge::HingeKind::Full),
+        d.sheet.hinge_count(pcbend::testing::hinge::HingeKind::Half)
     );
 }
 
@@ -97,13 +97,13 @@ fn concave_cut_edges_are_pulled_back_for_the_board_thickness() {
     cfg.unfold.heuristic = Heuristic::Perimeter;
     let t = cfg.rules.board_thickness;
     let d = design(mesh(), "star", &cfg).unwrap();
-    let ok = pcbend::slabs::check(
+    let ok = pcbend::testing::slabs::check(
         &d.mesh,
         &d.sheet,
         t,
         0.5,
         0.2,
-        pcbend::foldback::tolerance(&d.mesh),
+        pcbend::testing::foldback::tolerance(&d.mesh),
     )
     .unwrap();
     assert!(ok.max_extra_pullback > 0.05, "{ok:?}");
@@ -113,13 +113,13 @@ fn concave_cut_edges_are_pulled_back_for_the_board_thickness() {
     // (and no shrink fix, which would otherwise trim this edge for a flat clearance)
     cfg.unfold.max_shrink = 0.0;
     let thin = design(mesh(), "star", &cfg).unwrap();
-    let err = pcbend::slabs::check(
+    let err = pcbend::testing::slabs::check(
         &thin.mesh,
         &thin.sheet,
         t,
         0.5,
         0.0,
-        pcbend::foldback::tolerance(&thin.mesh),
+        pcbend::testing::foldback::tolerance(&thin.mesh),
     )
     .unwrap_err();
     assert!(err.contains("overlap"), "{err}");

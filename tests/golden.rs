@@ -33,7 +33,7 @@ fn example_outline_board_is_drc_clean() {
         ],
         "example DRC",
     );
-    let d = pcbend::kicad::cli::parse_report(&String::from_utf8_lossy(&common::read(
+    let d = pcbend::testing::kicad::parse_report(&String::from_utf8_lossy(&common::read(
         &board.with_extension("drc.json"),
     )))
     .unwrap();

@@ -6,7 +6,7 @@
 
 mod common;
 
-use pcbend::kicad::footprint::{self, Footprint};
+use pcbend::testing::kicad::footprint::{self, Footprint};
 
 /// Ours → KiCad 9's library footprint (`LIBRARY.pretty/NAME`).
 const COUNTERPARTS: [(&str, &str); 5] = [

@@ -41,7 +41,7 @@ fn frame(s: &mut Shader, t: f64) -> Vec<[f32; 3]> {
     out
 }
 
-use pcbend::testmesh::synthetic_led_map as synthetic_map;
+use pcbend::testing::synthetic_led_map as synthetic_map;
 
 // ---------------------------------------------------------------- shader API
 
@@ -693,7 +693,7 @@ fn light_subcommand_of_the_binary() {
     let bad = dir.join("bad.lua");
     std::fs::write(&bad, "function shade(led, t) return (( end").unwrap();
     let out = run(&["light", m, bad.to_str().unwrap(), "--frames", "2"]);
-    assert_eq!(out.status.code(), Some(pcbend::error::exit::SHADER));
+    assert_eq!(out.status.code(), Some(pcbend::exit::SHADER));
     assert!(String::from_utf8_lossy(&out.stderr).contains("bad.lua:1"));
 }
 

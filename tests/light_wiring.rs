@@ -179,7 +179,7 @@ fn xlights_export_reads_back_in_chain_order() {
     );
 
     // a denser map (300 LEDs over a 40 mm cube) through the library
-    let dense = pcbend::testmesh::synthetic_led_map(300, 3);
+    let dense = pcbend::testing::synthetic_led_map(300, 3);
     let (grid, xml) = xlights_xmodel(&dense, "cube").unwrap();
     let dims = check_xmodel(&xml, &dense);
     assert_eq!(dims, (grid.width, grid.height, grid.depth));

@@ -13,7 +13,7 @@ use std::collections::BTreeMap;
 use common::board::{Parsed, drc, read_board};
 use common::sx::{Sx, parse};
 use glam::DVec2;
-use pcbend::rules::DesignRules;
+use pcbend::DesignRules;
 
 fn xy(s: &Sx) -> DVec2 {
     DVec2::new(s.atom(1).parse().unwrap(), s.atom(2).parse().unwrap())
@@ -95,7 +95,7 @@ fn inside(q: DVec2, ring: &[DVec2]) -> bool {
 }
 
 fn seg_dist(q: DVec2, a: DVec2, b: DVec2) -> f64 {
-    pcbend::geom::point_segment_distance(q, a, b)
+    pcbend::testing::geom::point_segment_distance(q, a, b)
 }
 
 fn ring_dist(q: DVec2, ring: &[DVec2]) -> f64 {

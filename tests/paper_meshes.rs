@@ -3,9 +3,9 @@
 
 mod common;
 
-use pcbend::hinge::HingeKind;
-use pcbend::pipeline::{Config, design};
-use pcbend::unfold::Heuristic;
+use pcbend::Heuristic;
+use pcbend::testing::hinge::HingeKind;
+use pcbend::{Config, design};
 
 struct Case {
     name: &'static str,
@@ -55,18 +55,18 @@ fn unfolds_like_the_paper_and_folds_back() {
             common::skip_no_mesh("unfolds_like_the_paper_and_folds_back", c.name);
             continue;
         };
-        let mesh = pcbend::mesh::load(&path, 1.0).unwrap().mesh;
+        let mesh = pcbend::load_mesh(&path, 1.0).unwrap().mesh;
         let mut cfg = Config::new(path.clone(), "x.kicad_pcb".into());
         cfg.unfold.heuristic = c.heuristic;
         let d = design(mesh, c.name, &cfg).unwrap();
         assert_eq!(d.sheet.patches.len(), c.patches, "{}", c.name);
         assert_eq!(d.sheet.hinge_count(HingeKind::Full), c.full, "{}", c.name);
         assert_eq!(d.sheet.hinge_count(HingeKind::Half), c.half, "{}", c.name);
-        let f = pcbend::foldback::check(
+        let f = pcbend::testing::foldback::check(
             &d.mesh,
             &d.sheet,
             &cfg.unfold.hinge,
-            pcbend::foldback::tolerance(&d.mesh),
+            pcbend::testing::foldback::tolerance(&d.mesh),
         )
         .unwrap();
         assert!(
@@ -86,15 +86,15 @@ fn both_heuristics_fold_back_on_every_mesh() {
             continue;
         };
         for h in [Heuristic::Dihedral, Heuristic::Perimeter] {
-            let mesh = pcbend::mesh::load(&path, 1.0).unwrap().mesh;
+            let mesh = pcbend::load_mesh(&path, 1.0).unwrap().mesh;
             let mut cfg = Config::new(path.clone(), "x.kicad_pcb".into());
             cfg.unfold.heuristic = h;
             let d = design(mesh, c.name, &cfg).unwrap();
-            pcbend::foldback::check(
+            pcbend::testing::foldback::check(
                 &d.mesh,
                 &d.sheet,
                 &cfg.unfold.hinge,
-                pcbend::foldback::tolerance(&d.mesh),
+                pcbend::testing::foldback::tolerance(&d.mesh),
             )
             .unwrap_or_else(|e| panic!("{} {h:?}: {e}", c.name));
             // every outline contour is closed

@@ -14,7 +14,7 @@ const EDGE: f64 = 0.35;
 const TOL: f64 = 2e-3;
 
 fn custom_rules(dir: &std::path::Path, clearance: f64) -> std::path::PathBuf {
-    let mut r = serde_json::to_value(pcbend::rules::DesignRules::jlcpcb()).unwrap();
+    let mut r = serde_json::to_value(pcbend::DesignRules::jlcpcb()).unwrap();
     r["clearance"] = clearance.into();
     r["edge_clearance"] = EDGE.into();
     let p = dir.join("strict.json");
@@ -107,7 +107,7 @@ fn bad_rules_are_refused_before_anything_is_written() {
     let ex = common::root().join("examples/icosahedron-35mm.off");
     let board = dir.join("b.kicad_pcb");
     let thin = dir.join("thin.json");
-    let mut r = serde_json::to_value(pcbend::rules::DesignRules::jlcpcb()).unwrap();
+    let mut r = serde_json::to_value(pcbend::DesignRules::jlcpcb()).unwrap();
     r["edge_clearance"] = 0.1.into();
     std::fs::write(&thin, r.to_string()).unwrap();
     let small_too_tight = custom_rules(&dir, 0.25);

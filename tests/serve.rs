@@ -310,13 +310,13 @@ fn serve_command_line_errors() {
     let shader = root().join("examples/shaders/face-colours.lua");
     let (m, s) = (map.to_str().unwrap(), shader.to_str().unwrap());
     let out = run(&["light", m, s, "--serve", "nowhere", "--duration", "1"]);
-    assert_eq!(out.status.code(), Some(pcbend::error::exit::USAGE));
+    assert_eq!(out.status.code(), Some(pcbend::exit::USAGE));
     assert!(String::from_utf8_lossy(&out.stderr).contains("ADDR:PORT"));
     // a port already taken: an output error naming the address
     let taken = TcpListener::bind("127.0.0.1:0").unwrap();
     let addr = taken.local_addr().unwrap().to_string();
     let out = run(&["light", m, s, "--serve", &addr, "--duration", "1"]);
-    assert_eq!(out.status.code(), Some(pcbend::error::exit::OUTPUT));
+    assert_eq!(out.status.code(), Some(pcbend::exit::OUTPUT));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains(&addr), "{err}");
     // the default address is in the help

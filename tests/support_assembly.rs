@@ -8,8 +8,8 @@
 mod common;
 
 use glam::{DVec2, DVec3};
-use pcbend::geom::point_triangle_distance;
-use pcbend::support::TriMesh;
+use pcbend::TriMesh;
+use pcbend::testing::geom::point_triangle_distance;
 use serde_json::Value;
 
 use common::sx::{Sx, parse};
@@ -25,22 +25,11 @@ fn run(mesh: &std::path::Path, name: &str, extra: &[&str]) -> Run {
     let dir = common::scratch(name);
     let board = dir.join(format!("{name}.kicad_pcb"));
     let stl = dir.join(format!("{name}.stl"));
-    let rep = dir.join("r.json");
-    let mut args = vec![
-        mesh.to_str().unwrap(),
-        "-o",
-        board.to_str().unwrap(),
-        "--support",
-        stl.to_str().unwrap(),
-        "--report",
-        rep.to_str().unwrap(),
-        "-q",
-    ];
+    let mut args = vec!["--support", stl.to_str().unwrap()];
     args.extend_from_slice(extra);
     let t = std::time::Instant::now();
-    common::run_ok(&args, name);
+    let report = common::run_report(mesh, &board, &args, name);
     let seconds = t.elapsed().as_secs_f64();
-    let report: Value = serde_json::from_slice(&common::read(&rep)).unwrap();
     let stl = common::read_stl(&stl);
     stl.check_closed_manifold()
         .unwrap_or_else(|e| panic!("{name}: the support is not a closed 2-manifold: {e}"));
@@ -230,7 +219,7 @@ fn pin_clearance(stl: &TriMesh, pins: &[DVec3], n: DVec3, pad: f64, depth: f64) 
 /// depth below it, over the face.
 fn engraved_floor_triangles(stl: &TriMesh, tri: [DVec3; 3]) -> usize {
     let n = (tri[1] - tri[0]).cross(tri[2] - tri[0]).normalize();
-    let depth = pcbend::support::print::ENGRAVE_DEPTH;
+    let depth = pcbend::testing::support::ENGRAVE_DEPTH;
     stl.triangles
         .iter()
         .filter(|t| {
@@ -294,11 +283,11 @@ fn check(r: &Run, name: &str) -> Value {
             "{name}: pin off the connector face"
         );
     }
-    let connector = pcbend::circuit::module::builtin("connector").unwrap();
+    let connector = pcbend::testing::circuit::module::builtin("connector").unwrap();
     let tail = connector.parts.iter().find_map(|p| p.tail.clone()).unwrap();
-    let depth = tail.behind_board(pcbend::rules::DesignRules::default().board_thickness);
+    let depth = tail.behind_board(pcbend::DesignRules::default().board_thickness);
     let (gap, outside) = pin_clearance(&r.stl, &pins, n, pad, depth);
-    let clearance = pcbend::support::print::CLEARANCE;
+    let clearance = pcbend::testing::support::CLEARANCE;
     assert!(
         gap >= clearance - 1e-4,
         "{name}: the support comes {gap:.3} mm from a pin, less than the {clearance} mm clearance"
@@ -404,4 +393,30 @@ fn support_shell_refuses_what_it_cannot_do() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("--support-thickness"), "{err}");
+}
+
+/// The example tetrahedron hollowed with a 2 mm wall: the connector sits near an edge of its
+/// face, where the inner face of the wall is too small for the window under the pins. The run
+/// used to fail (exit 5, no files); now the board, map and support are written, the window
+/// is cut down to the inner face, and the warning says what to file out by hand.
+#[test]
+fn a_pocket_that_does_not_fit_degrades_and_the_run_writes_everything() {
+    let tet = common::root().join("examples/tetrahedron-40mm.off");
+    let r = run(&tet, "support-tet-shell", &["--support-shell", "2"]);
+    let warnings: Vec<&str> = (r.report["warnings"].as_array().unwrap().iter())
+        .filter_map(|w| w.as_str())
+        .collect();
+    let w = warnings
+        .iter()
+        .find(|w| w.contains("does not fit the shell's inner face"))
+        .unwrap_or_else(|| panic!("no pocket warning in {warnings:?}"));
+    assert!(w.contains("cut down to it") && w.contains("by hand"), "{w}");
+    assert!(r.board.exists() && r.board.with_extension("leds.json").exists());
+    assert!(!r.stl.triangles.is_empty());
+    assert_eq!(
+        r.report["support"]["pockets"].as_array().map(|p| p.len()),
+        Some(1),
+        "{}",
+        r.report["support"]
+    );
 }

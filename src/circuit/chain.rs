@@ -13,11 +13,11 @@ use crate::unfold::{Patch, PlacedHinge, Sheet};
 
 /// Inset of data I/O points from the trimmed edge (narrow side; the wide half-hinge side's
 /// is [`DATA_INSET_WIDE`], which the unfolder's wide-side shrink needs too).
-pub const DATA_INSET: f64 = 0.55;
-pub use crate::hinge::DATA_INSET_WIDE;
+pub(crate) const DATA_INSET: f64 = 0.55;
+pub(crate) use crate::hinge::DATA_INSET_WIDE;
 /// Inset of the module placement domain (narrow / wide side).
-pub const LED_INSET: f64 = 0.95;
-pub const LED_INSET_WIDE: f64 = 1.15;
+pub(crate) const LED_INSET: f64 = 0.95;
+pub(crate) const LED_INSET_WIDE: f64 = 1.15;
 
 /// A point where a data trace meets a hinge: `at` inside the face, `edge` where the short
 /// stub from `at` meets the hinge's data trace on the trimmed edge.
@@ -148,7 +148,7 @@ fn inset_triangle(t: [DVec2; 3], off: [f64; 3]) -> Option<[DVec2; 3]> {
 }
 
 /// Builds the task of every face, patch by patch (faces in the sheet's DFS order).
-pub fn plan(
+pub(crate) fn plan(
     sheet: &Sheet,
     spec: &HingeSpec,
     rules: &DesignRules,

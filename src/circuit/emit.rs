@@ -23,7 +23,7 @@ const LABEL_GAP: f64 = 0.3;
 /// The power nets of patch `pi` (0-based): `VCC`/`GND` on the first, `VCC_P2`/`GND_P2`, … on
 /// the others. Each patch is its own board with its own connector: one net name across them
 /// would make KiCad report the pieces as unconnected.
-pub fn power_nets(pi: usize) -> (String, String) {
+pub(crate) fn power_nets(pi: usize) -> (String, String) {
     if pi == 0 {
         ("VCC".into(), "GND".into())
     } else {
@@ -31,7 +31,7 @@ pub fn power_nets(pi: usize) -> (String, String) {
     }
 }
 
-pub fn net_name(i: usize) -> String {
+pub(crate) fn net_name(i: usize) -> String {
     format!("D{i:04}")
 }
 
@@ -122,12 +122,12 @@ impl Walk<'_> {
 }
 
 /// What the emitter adds besides the board's items: the LEDs in chain order.
-pub struct Emitted {
+pub(crate) struct Emitted {
     pub leds: Vec<Led>,
 }
 
 /// Adds modules, connectors, traces, hinge copper and pours to `board`.
-pub fn emit(
+pub(crate) fn emit(
     board: &mut Board,
     sheet: &Sheet,
     spec: &HingeSpec,

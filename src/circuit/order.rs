@@ -13,7 +13,7 @@ use crate::rules::DesignRules;
 
 /// A module as the router sees it.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ModGeom {
+pub(crate) struct ModGeom {
     pub centre: DVec2,
     pub din: DVec2,
     pub dout: DVec2,
@@ -21,7 +21,7 @@ pub struct ModGeom {
 }
 
 impl ModGeom {
-    pub fn flipped(&self) -> ModGeom {
+    pub(crate) fn flipped(&self) -> ModGeom {
         let f = |p: DVec2| 2.0 * self.centre - p;
         ModGeom {
             centre: self.centre,
@@ -34,7 +34,7 @@ impl ModGeom {
 
 /// A fixed pair: the chain reaches `entry` (and leaves the face), comes back at `exit`.
 #[derive(Clone, Debug, PartialEq)]
-pub struct TermGeom {
+pub(crate) struct TermGeom {
     pub entry: DVec2,
     pub exit: DVec2,
     /// Stub from `entry` to the board edge, and from the edge to `exit` (fixed copper).
@@ -50,7 +50,7 @@ pub enum Item {
     Mod(usize, bool),
 }
 
-pub struct OrderProblem<'a> {
+pub(crate) struct OrderProblem<'a> {
     pub mods: &'a [ModGeom],
     pub terms: &'a [TermGeom],
     /// Other B.Cu copper: (centre, radius) — hinge gnd trace caps, connector pads.
@@ -121,10 +121,10 @@ impl Copper {
 }
 
 /// The polyline of one link (trace) from `a` to `b`.
-pub type Link = Vec<DVec2>;
+pub(crate) type Link = Vec<DVec2>;
 
 #[derive(Clone, Copy, Debug, PartialEq, PartialOrd, Default)]
-pub struct Score {
+pub(crate) struct Score {
     pub crossings: usize,
     pub violations: usize,
     pub length: f64,
@@ -155,7 +155,7 @@ impl OrderProblem<'_> {
     }
 
     /// The links of a tour: link k runs from item k's exit to item k+1's entry.
-    pub fn links(&self, tour: &[Item]) -> Vec<Link> {
+    pub(crate) fn links(&self, tour: &[Item]) -> Vec<Link> {
         let n = tour.len();
         (0..n)
             .map(|k| {
@@ -218,17 +218,17 @@ impl OrderProblem<'_> {
         out
     }
 
-    pub fn score(&self, tour: &[Item]) -> Score {
+    pub(crate) fn score(&self, tour: &[Item]) -> Score {
         let links = self.links(tour);
         self.score_links(tour, &links)
     }
 
-    pub fn score_links(&self, tour: &[Item], links: &[Link]) -> Score {
+    pub(crate) fn score_links(&self, tour: &[Item], links: &[Link]) -> Score {
         self.score_detail(tour, links).0
     }
 
     /// The score and, per link, whether it crosses or comes too close to anything.
-    pub fn score_detail(&self, tour: &[Item], links: &[Link]) -> (Score, Vec<bool>) {
+    pub(crate) fn score_detail(&self, tour: &[Item], links: &[Link]) -> (Score, Vec<bool>) {
         let mut bad = vec![false; links.len()];
         let mut s = Score::default();
         let half = self.rules.trace_width / 2.0;
@@ -294,7 +294,7 @@ impl OrderProblem<'_> {
     /// Bends links around the vias they pass too close to: the violating stretch is
     /// replaced by three points on a circle just outside the exclusion radius, on the side
     /// the trace already passes. Returns the new links (the caller re-scores them).
-    pub fn detoured(&self, tour: &[Item], links: &[Link]) -> Vec<Link> {
+    pub(crate) fn detoured(&self, tour: &[Item], links: &[Link]) -> Vec<Link> {
         let half = self.rules.trace_width / 2.0;
         let copper = self.copper(tour);
         links
@@ -372,7 +372,7 @@ fn reverse(tour: &mut [Item], i: usize, j: usize) {
 }
 
 /// Orders modules into one cycle with the terminals (terminal 0 first, all in order).
-pub fn order_tour(p: &OrderProblem) -> (Vec<Item>, Score) {
+pub(crate) fn order_tour(p: &OrderProblem) -> (Vec<Item>, Score) {
     // cheapest insertion, modules sorted by angle around the face centre for a stable start
     let mut tour: Vec<Item> = (0..p.terms.len()).map(Item::Term).collect();
     let c = if p.mods.is_empty() {

@@ -66,7 +66,7 @@ pub enum SolveError {
 }
 
 /// Where a module's vias land for a rectangle (module frame: origin lower-left, y up).
-pub fn module_geom(m: &Module, r: &Rect) -> ModGeom {
+pub(crate) fn module_geom(m: &Module, r: &Rect) -> ModGeom {
     let half = DVec2::new(m.size[0], m.size[1]) / 2.0;
     let p = |q: [f64; 2]| r.centre + rot(DVec2::new(q[0], q[1]) - half, r.angle);
     ModGeom {
@@ -79,7 +79,7 @@ pub fn module_geom(m: &Module, r: &Rect) -> ModGeom {
 
 /// Connector pins (sheet): DIN, DOUT, and the other pads (VCC, GND) as obstacles — taken
 /// from the very instance the board will get, so router and board cannot disagree.
-pub fn connector_pins(c: &Module, r: &Rect) -> (DVec2, DVec2, Vec<DVec2>) {
+pub(crate) fn connector_pins(c: &Module, r: &Rect) -> (DVec2, DVec2, Vec<DVec2>) {
     let roles = super::module::Roles {
         vcc: "VCC".into(),
         gnd: "GND".into(),
@@ -152,12 +152,12 @@ fn inside_face(links: &[Vec<DVec2>], face: &[DVec2; 3], inset: f64) -> bool {
 }
 
 /// How far the traces run straight out of the connector's pin row before turning.
-pub const CONNECTOR_STUB: f64 = 2.2;
+pub(crate) const CONNECTOR_STUB: f64 = 2.2;
 
 /// Solve one face: place, route (both connector turns), verify; on failure place again with a
 /// new seed, dropping a module after `tries_per_count` failures at one count. Trace width
 /// and the clearances the router and the ground verifier work to are the run's `rules`.
-pub fn layout_face(
+pub(crate) fn layout_face(
     task: &FaceTask,
     module: &Module,
     connector: &Module,

@@ -17,14 +17,14 @@ use crate::geom::{segment_distance, segments_intersect};
 type Shapes = Vec<Vec<Vec<[f64; 2]>>>;
 
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub enum Failure {
+pub(crate) enum Failure {
     /// Two traces cross or come closer than the trace clearance.
     Traces,
     /// Some gnd via or hinge gnd entry is cut off from the rest of the ground plane.
     Plane,
 }
 
-pub struct Input<'a> {
+pub(crate) struct Input<'a> {
     pub face: [DVec2; 3],
     pub plane_inset: f64,
     pub traces: &'a [Vec<DVec2>],
@@ -73,7 +73,7 @@ fn shape_of(p: DVec2, shapes: &Shapes) -> Option<usize> {
 }
 
 /// The opened ground copper of the face.
-pub fn ground(inp: &Input) -> Shapes {
+pub(crate) fn ground(inp: &Input) -> Shapes {
     let face: Vec<[f64; 2]> = match crate::geom::offset_triangle(inp.face, [inp.plane_inset; 3]) {
         Some(t) => t.iter().map(|p| [p.x, p.y]).collect(),
         None => return Vec::new(),
@@ -107,7 +107,7 @@ pub fn ground(inp: &Input) -> Shapes {
 }
 
 /// Checks traces and plane; Ok(()) when the face is good.
-pub fn verify(inp: &Input) -> Result<(), Failure> {
+pub(crate) fn verify(inp: &Input) -> Result<(), Failure> {
     let min = inp.trace_width + inp.clearance;
     for i in 0..inp.traces.len() {
         for j in i + 1..inp.traces.len() {

@@ -22,7 +22,7 @@ use super::GRID;
 
 /// Which of i_overlay's two winding counts a ring adds to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Group {
+pub(crate) enum Group {
     A,
     B,
 }
@@ -32,7 +32,7 @@ pub enum Group {
 /// edge lies on a ring, and the cell (edge-connected triangles not separated by a ring edge)
 /// each triangle belongs to.
 #[derive(Clone, Debug, Default)]
-pub struct Arrangement {
+pub(crate) struct Arrangement {
     pub points: Vec<DVec2>,
     pub triangles: Vec<[usize; 3]>,
     pub neighbours: Vec<[Option<usize>; 3]>,
@@ -46,7 +46,7 @@ fn to_grid(p: DVec2) -> IntPoint<i64> {
 }
 
 /// Nodes and triangulates the closed `rings` (points on the grid).
-pub fn arrange(rings: &[(Group, &[DVec2])]) -> Result<Arrangement, String> {
+pub(crate) fn arrange(rings: &[(Group, &[DVec2])]) -> Result<Arrangement, String> {
     let mut ov = Overlay::<i64>::new(rings.iter().map(|r| r.1.len()).sum());
     ov.options.preserve_input_collinear = true;
     for (g, r) in rings {

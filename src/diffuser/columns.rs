@@ -13,7 +13,7 @@ use crate::geom::{Aabb, in_convex, in_polygon};
 
 /// The material over one region, bottom (the board's top) to top.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Column {
+pub(crate) enum Column {
     Empty,
     /// The folding strip across a hinge.
     Strip,
@@ -28,7 +28,7 @@ pub enum Column {
 
 /// The housings and holes of one face, as snapped counter-clockwise convex polygons.
 #[derive(Clone, Debug, Default)]
-pub struct FaceShapes {
+pub(crate) struct FaceShapes {
     /// (cavity, its wall ring's outline, index of its top in [`Heights::tops`]) per housing.
     pub housings: Vec<([DVec2; 4], Vec<DVec2>, u16)>,
     /// Holes through everything (the connector and its clearance).
@@ -36,7 +36,7 @@ pub struct FaceShapes {
 }
 
 /// Everything the classification looks at in one patch.
-pub struct Shapes<'a> {
+pub(crate) struct Shapes<'a> {
     pub pieces: &'a [DiffuserPiece],
     boxes: Vec<Aabb>,
     /// Per piece: the face's shapes (faces only).
@@ -45,7 +45,7 @@ pub struct Shapes<'a> {
 
 impl<'a> Shapes<'a> {
     /// `face_shapes(f)` gives the housings and holes of mesh face `f`.
-    pub fn new(
+    pub(crate) fn new(
         pieces: &'a [DiffuserPiece],
         mut face_shapes: impl FnMut(usize) -> FaceShapes,
     ) -> Self {
@@ -66,7 +66,7 @@ impl<'a> Shapes<'a> {
     /// edges apart: plates and wall rings in one, strips, cavities and holes in the other (a
     /// plate shares its joins with strips; a cavity may share an edge with a neighbour's wall
     /// ring; what else could coincide has the same column on both sides).
-    pub fn rings(&self) -> Vec<(Group, &[DVec2])> {
+    pub(crate) fn rings(&self) -> Vec<(Group, &[DVec2])> {
         let mut out: Vec<(Group, &[DVec2])> = Vec::new();
         for p in self.pieces {
             let g = match p.kind {
@@ -88,7 +88,7 @@ impl<'a> Shapes<'a> {
     }
 
     /// The column standing on point `p` (a triangle's centroid).
-    pub fn column(&self, p: DVec2) -> Column {
+    pub(crate) fn column(&self, p: DVec2) -> Column {
         let inside =
             |b: &Aabb| p.x >= b.min.x && p.x <= b.max.x && p.y >= b.min.y && p.y <= b.max.y;
         let Some(i) = (0..self.pieces.len())
@@ -114,11 +114,11 @@ impl<'a> Shapes<'a> {
 }
 
 /// Heights closer than this are the same level, mm (far below the STL's f32 resolution).
-pub const SAME: f64 = 1e-9;
+pub(crate) const SAME: f64 = 1e-9;
 
 /// The heights a column's material spans, mm above the board.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Heights {
+pub(crate) struct Heights {
     pub strip: f64,
     pub plate: f64,
     pub lid: f64,
@@ -128,7 +128,7 @@ pub struct Heights {
 
 impl Heights {
     /// The interval of material of a column (None for an empty one).
-    pub fn span(&self, c: Column) -> Option<(f64, f64)> {
+    pub(crate) fn span(&self, c: Column) -> Option<(f64, f64)> {
         match c {
             Column::Empty => None,
             Column::Strip => Some((0.0, self.strip)),
@@ -144,7 +144,7 @@ impl Heights {
     /// Every height some column starts or ends at, ascending, without repeats: heights
     /// within [`SAME`] of each other (a lowered top and another's lid underside, computed
     /// by different sums) are one level, the first of them.
-    pub fn levels(&self) -> Vec<f64> {
+    pub(crate) fn levels(&self) -> Vec<f64> {
         let mut z = vec![0.0, self.strip, self.plate];
         for &t in &self.tops {
             z.extend([t - self.lid, t]);

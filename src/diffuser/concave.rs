@@ -34,11 +34,11 @@ use crate::unfold::Sheet;
 
 /// Extra distance every limit line keeps, mm: two grid steps, more than snapping a point to
 /// the grid can move it (half a step on each axis).
-pub const MARGIN: f64 = 2.0 * GRID;
+pub(crate) const MARGIN: f64 = 2.0 * GRID;
 
 /// The bisector condition of one concave edge of a face, in the face's sheet frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Limit {
+pub(crate) struct Limit {
     /// A point of the untrimmed edge (the mesh edge) and the unit normal into the face.
     pub at: DVec2,
     pub inward: DVec2,
@@ -53,18 +53,18 @@ pub struct Limit {
 impl Limit {
     /// How far from the fold line material whose top is `z` above a board `board` thick
     /// must stay (the bisector condition and the margin).
-    pub fn offset(&self, board: f64, z: f64) -> f64 {
+    pub(crate) fn offset(&self, board: f64, z: f64) -> f64 {
         (board + z) * self.tan + MARGIN
     }
 
     /// Whether `p` keeps the condition for material whose top is `z` high.
-    pub fn allows(&self, p: DVec2, board: f64, z: f64) -> bool {
+    pub(crate) fn allows(&self, p: DVec2, board: f64, z: f64) -> bool {
         self.inward.dot(p - self.at) >= self.offset(board, z)
     }
 }
 
 /// The limits of every face: its concave edges with another face (hinged or cut).
-pub fn limits(mesh: &Mesh, sheet: &Sheet) -> Vec<Vec<Limit>> {
+pub(crate) fn limits(mesh: &Mesh, sheet: &Sheet) -> Vec<Vec<Limit>> {
     let mut hinged = vec![false; mesh.edges.len()];
     for h in sheet.patches.iter().flat_map(|p| &p.hinges) {
         hinged[h.edge] = true;
@@ -100,7 +100,7 @@ pub fn limits(mesh: &Mesh, sheet: &Sheet) -> Vec<Vec<Limit>> {
 
 /// The part of the convex counter-clockwise polygon `poly` that keeps every limit in `lims`
 /// for material `z` high (empty when nothing does).
-pub fn clip(poly: &[DVec2], lims: &[&Limit], board: f64, z: f64) -> Vec<DVec2> {
+pub(crate) fn clip(poly: &[DVec2], lims: &[&Limit], board: f64, z: f64) -> Vec<DVec2> {
     lims.iter().fold(poly.to_vec(), |out, l| {
         let d = l.offset(board, z);
         crate::geom::clip_convex(&out, |p| l.inward.dot(p - l.at) - d)
@@ -108,18 +108,18 @@ pub fn clip(poly: &[DVec2], lims: &[&Limit], board: f64, z: f64) -> Vec<DVec2> {
 }
 
 /// Whether every corner of `poly` keeps every limit for material `z` high.
-pub fn fits(poly: &[DVec2], lims: &[Limit], board: f64, z: f64) -> bool {
+pub(crate) fn fits(poly: &[DVec2], lims: &[Limit], board: f64, z: f64) -> bool {
     poly.iter()
         .all(|&p| lims.iter().all(|l| l.allows(p, board, z)))
 }
 
 /// Layer height the lowered lids step by (the 0.2 mm layers of [`super::PRINT_LINE`]): a
 /// lid a whole number of layers below the diffuser's top prints as sliced.
-pub const STEP: f64 = super::PRINT_LINE[1];
+pub(crate) const STEP: f64 = super::PRINT_LINE[1];
 
 /// What lowering the housings did.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct Fitted {
+pub(crate) struct Fitted {
     /// Housings whose lid was lowered, and the lowest top, mm.
     pub lowered: usize,
     pub lowest: f64,
@@ -132,7 +132,7 @@ pub struct Fitted {
 
 /// The tops a housing may have: `height`, then a layer lower at a time down to `floor`
 /// (the module's tallest part plus the lid), and `floor` itself.
-pub fn tops(height: f64, floor: f64) -> Vec<f64> {
+pub(crate) fn tops(height: f64, floor: f64) -> Vec<f64> {
     // to the nanometre, so a lowered top prints as a round number
     let mut t: Vec<f64> = (0..)
         .map(|k| match k {
@@ -152,7 +152,7 @@ pub fn tops(height: f64, floor: f64) -> Vec<f64> {
 /// concave edge, or far enough from it, keep `tops[0]` and their whole ring. Two housings
 /// whose rings touch never get tops a `lid` apart (one's lid would then end where the
 /// other's wall or lid begins, which is not a 2-manifold): the higher goes a step lower.
-pub fn fit(
+pub(crate) fn fit(
     housings: &mut [Housing],
     limits: &[Vec<Limit>],
     tops: &[f64],
@@ -233,7 +233,7 @@ pub fn fit(
 /// (None: nowhere), and the most of that: the plate's top on the bisector line. A face with a
 /// housing kept unfit (`unfit_faces`) keeps the board's trims, since its housing would lose
 /// its walls past them.
-pub fn plate_back(
+pub(crate) fn plate_back(
     sheet: &Sheet,
     limits: &[Vec<Limit>],
     board: f64,

@@ -17,7 +17,7 @@ use crate::unfold::Sheet;
 
 /// What the fold test found.
 #[derive(Clone, Debug, Default, Serialize, PartialEq)]
-pub struct DiffuserFoldReport {
+pub(crate) struct DiffuserFoldReport {
     /// Face pairs tested.
     pub pairs: usize,
     /// Pairs of pieces (plate, housing or board) of different faces that overlap, folded.
@@ -86,7 +86,7 @@ fn clip(poly: &[DVec2], t: &[DVec2; 3]) -> Vec<DVec2> {
 /// Folds the plates (`plates`: each face's convex outline, `plate` thick) and housings (each
 /// up to its top) on a board `board` thick and tests them; `tol` is the overlap rounding may
 /// leave, mm.
-pub fn check(
+pub(crate) fn check(
     mesh: &Mesh,
     sheet: &Sheet,
     housings: &[Housing],

@@ -12,7 +12,7 @@ use crate::kicad::footprint;
 
 /// One housing: the cavity rectangle (module frame axes) and its wall.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Housing {
+pub(crate) struct Housing {
     /// Mesh face the module sits on.
     pub face: usize,
     /// Centre of the module rectangle as placed (what the footprints were instantiated at).
@@ -35,20 +35,20 @@ pub struct Housing {
 
 impl Housing {
     /// Corners of the cavity grown by `by` (counter-clockwise).
-    pub fn corners(&self, by: f64) -> [DVec2; 4] {
+    pub(crate) fn corners(&self, by: f64) -> [DVec2; 4] {
         rect_corners(self.centre, self.angle, self.half + DVec2::splat(by))
     }
 }
 
 /// Counter-clockwise corners of a rectangle of half size `half` about `centre`, turned `angle`.
-pub fn rect_corners(centre: DVec2, angle: f64, half: DVec2) -> [DVec2; 4] {
+pub(crate) fn rect_corners(centre: DVec2, angle: f64, half: DVec2) -> [DVec2; 4] {
     [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
         .map(|(sx, sy)| centre + crate::geom::rotate(DVec2::new(sx * half.x, sy * half.y), angle))
 }
 
 /// Bounding box (min, max) of the part courtyards of a module, in the module frame (origin at
 /// its lower-left corner, y up). None when no part has a courtyard.
-pub fn courtyard_box(m: &Module) -> Option<(DVec2, DVec2)> {
+pub(crate) fn courtyard_box(m: &Module) -> Option<(DVec2, DVec2)> {
     let mut pts = Vec::new();
     for p in &m.parts {
         let Some((a, b)) = footprint::get(&p.footprint).and_then(|fp| fp.courtyard()) else {
@@ -67,7 +67,7 @@ pub fn courtyard_box(m: &Module) -> Option<(DVec2, DVec2)> {
 }
 
 /// The tallest part of a module and its height; Err names the first part without one.
-pub fn tallest_part(m: &Module) -> Result<(&Part, f64), String> {
+pub(crate) fn tallest_part(m: &Module) -> Result<(&Part, f64), String> {
     let mut best: Option<(&Part, f64)> = None;
     for p in &m.parts {
         let Some(h) = &p.height else {
@@ -85,7 +85,7 @@ pub fn tallest_part(m: &Module) -> Result<(&Part, f64), String> {
 
 /// The cavity of a placed module (or connector) `r`: its courtyard box grown by `clearance`,
 /// as (centre, half size) in the sheet, turned by the module's angle.
-pub fn cavity(m: &Module, r: &Rect, clearance: f64) -> Option<(DVec2, DVec2)> {
+pub(crate) fn cavity(m: &Module, r: &Rect, clearance: f64) -> Option<(DVec2, DVec2)> {
     let (lo, hi) = courtyard_box(m)?;
     let mid = (lo + hi) / 2.0;
     let centre = m.to_sheet(r.centre, r.angle, [mid.x, mid.y]);
@@ -93,7 +93,7 @@ pub fn cavity(m: &Module, r: &Rect, clearance: f64) -> Option<(DVec2, DVec2)> {
 }
 
 /// The housing over module rectangle `r` on `face`, `top` high.
-pub fn housing(
+pub(crate) fn housing(
     m: &Module,
     r: &Rect,
     face: usize,

@@ -46,13 +46,13 @@
 //! by `strip · bend / (2 · hinge width)` if it bends into an even arc (reported as
 //! `max_strip_strain`, to compare with the filament's elongation at break).
 
-pub mod arrange;
-pub mod columns;
-pub mod concave;
-pub mod fold;
-pub mod housing;
-pub mod pieces;
-pub mod solid;
+pub(crate) mod arrange;
+pub(crate) mod columns;
+pub(crate) mod concave;
+pub(crate) mod fold;
+pub(crate) mod housing;
+pub(crate) mod pieces;
+pub(crate) mod solid;
 
 use std::time::Instant;
 
@@ -68,20 +68,20 @@ use crate::mesh::Mesh;
 use crate::support::TriMesh;
 use crate::unfold::Sheet;
 use columns::{Column, FaceShapes, Heights, Shapes};
-pub use housing::Housing;
+pub(crate) use housing::Housing;
 
 /// Grid every outline point is snapped to, mm (2^-10, about 1 µm: exact in binary, far
 /// below what a printer resolves, far above the STL's f32 resolution at board sizes).
-pub const GRID: f64 = 1.0 / 1024.0;
+pub(crate) const GRID: f64 = 1.0 / 1024.0;
 
 /// Extrusion width and layer height the print-time estimate assumes (a 0.4 mm nozzle at
 /// 0.2 mm layers, the common default), and the extrusion speed: 40 mm/s, a typical PLA
 /// perimeter speed. The estimate is volume / (width × layer × speed): extrusion only, no
 /// travel, acceleration or cooling pauses — a lower bound.
-pub const PRINT_LINE: [f64; 3] = [0.4, 0.2, 40.0];
+pub(crate) const PRINT_LINE: [f64; 3] = [0.4, 0.2, 40.0];
 
 /// `p` on the snapping grid.
-pub fn snap(p: DVec2) -> DVec2 {
+pub(crate) fn snap(p: DVec2) -> DVec2 {
     (p / GRID).round() * GRID
 }
 
@@ -220,16 +220,16 @@ pub struct DiffuserReport {
 #[derive(Clone, Debug)]
 pub struct Diffuser {
     pub mesh: TriMesh,
-    pub housings: Vec<Housing>,
-    /// Connector holes: (face, corners).
-    pub holes: Vec<(usize, [DVec2; 4])>,
+    /// The housings the solid was built from: the tests compare them with the placed modules.
+    #[cfg_attr(not(test), allow(dead_code))]
+    pub(crate) housings: Vec<Housing>,
     pub report: DiffuserReport,
 }
 
 /// Builds the diffuser for the solved faces `layouts` of `sheet` (modules of type `module`,
 /// the connector `connector`, on a board `board` thick). Errors: a bad option or a housing that does not fit inside its
 /// face (`Error::Options`), a solid that fails its closed-manifold check (`Error::Internal`).
-pub fn build(
+pub(crate) fn build(
     mesh: &Mesh,
     sheet: &Sheet,
     spec: &HingeSpec,
@@ -361,7 +361,6 @@ pub fn build(
     Ok(Diffuser {
         mesh: solid,
         housings,
-        holes,
         report,
     })
 }

@@ -21,7 +21,7 @@ use crate::unfold::Patch;
 
 /// What a piece of the outline is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum PieceKind {
+pub(crate) enum PieceKind {
     /// The plate of this mesh face.
     Face(usize),
     /// The strip of this hinge (index in `patch.hinges`).
@@ -30,7 +30,7 @@ pub enum PieceKind {
 
 /// One piece: a counter-clockwise ring, vertices on the snapping grid.
 #[derive(Clone, Debug)]
-pub struct DiffuserPiece {
+pub(crate) struct DiffuserPiece {
     pub kind: PieceKind,
     pub ring: Vec<DVec2>,
 }
@@ -75,14 +75,14 @@ fn strip_corners(
 
 /// A face's plate outline: its trimmed triangle, with edge `k` moved in by `back[k]` more
 /// (None: not moved; also when that would swallow the face).
-pub fn plate_triangle(trimmed: [DVec2; 3], back: Option<[f64; 3]>) -> [DVec2; 3] {
+pub(crate) fn plate_triangle(trimmed: [DVec2; 3], back: Option<[f64; 3]>) -> [DVec2; 3] {
     back.and_then(|b| crate::geom::offset_triangle(trimmed, b))
         .unwrap_or(trimmed)
 }
 
 /// The plates and strips of one patch: faces in patch order, then the strips. `back[f]`:
 /// how much further than the board face `f`'s plate stops short of each of its edges.
-pub fn pieces(
+pub(crate) fn pieces(
     patch: &Patch,
     spec: &HingeSpec,
     face_edges: &[[usize; 3]],

@@ -15,7 +15,7 @@ use super::columns::{Column, Heights, SAME};
 use crate::support::TriMesh;
 
 /// Builds the boundary of the columns `cols` (one per triangle of `ar`) between `levels`.
-pub fn extrude(ar: &Arrangement, cols: &[Column], h: &Heights) -> TriMesh {
+pub(crate) fn extrude(ar: &Arrangement, cols: &[Column], h: &Heights) -> TriMesh {
     let z = h.levels();
     let slabs = z.len() - 1;
     // full[t][k]: triangle t has material between z[k] and z[k + 1]

@@ -9,11 +9,11 @@
 //! the cut lands. KiCad's `SHAPE_POLY_SET::Fracture` cuts the same way.
 
 /// A point on the nm grid.
-pub type P = [i64; 2];
+pub(crate) type P = [i64; 2];
 
 /// Joins `holes` into `outer` (counter-clockwise outer, clockwise holes, no repeated first
 /// point). Returns the single ring.
-pub fn fracture(outer: &[P], holes: &[Vec<P>]) -> Vec<P> {
+pub(crate) fn fracture(outer: &[P], holes: &[Vec<P>]) -> Vec<P> {
     let mut ring: Vec<P> = outer.to_vec();
     let mut hs: Vec<Vec<P>> = holes
         .iter()

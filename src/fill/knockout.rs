@@ -21,7 +21,7 @@ use crate::path::ArcPath;
 
 /// Sides of a regular polygon circumscribing a circle of radius `r` whose corners lie at
 /// most `max_error` outside it.
-pub fn circle_sides(r: f64, max_error: f64) -> usize {
+pub(crate) fn circle_sides(r: f64, max_error: f64) -> usize {
     if r <= 0.0 {
         return 8;
     }
@@ -31,7 +31,7 @@ pub fn circle_sides(r: f64, max_error: f64) -> usize {
 
 /// Minkowski sum of the convex hull of `core` with a disc of radius `r`, circumscribed
 /// within `max_error`; counter-clockwise.
-pub fn rounded_hull(core: &[DVec2], r: f64, max_error: f64) -> Vec<DVec2> {
+pub(crate) fn rounded_hull(core: &[DVec2], r: f64, max_error: f64) -> Vec<DVec2> {
     let n = circle_sides(r, max_error);
     let rr = r / (PI / n as f64).cos();
     let mut pts = Vec::with_capacity(core.len() * n);
@@ -44,7 +44,7 @@ pub fn rounded_hull(core: &[DVec2], r: f64, max_error: f64) -> Vec<DVec2> {
 
 /// The polyline of a path whose arcs are flattened so no chord lies farther than `sagitta`
 /// from its arc (the caller grows the chords by that much to cover the arcs).
-pub fn flatten(path: &ArcPath, sagitta: f64) -> Vec<DVec2> {
+pub(crate) fn flatten(path: &ArcPath, sagitta: f64) -> Vec<DVec2> {
     let mut cur = path.start;
     let mut r_min = f64::INFINITY;
     for s in &path.steps {
@@ -65,23 +65,23 @@ pub fn flatten(path: &ArcPath, sagitta: f64) -> Vec<DVec2> {
 
 /// Which copper layers an item is on: (front, back).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Layers {
+pub(crate) struct Layers {
     pub front: bool,
     pub back: bool,
 }
 
 impl Layers {
-    pub const BOTH: Layers = Layers {
+    pub(crate) const BOTH: Layers = Layers {
         front: true,
         back: true,
     };
-    pub fn of(l: CopperLayer) -> Layers {
+    pub(crate) fn of(l: CopperLayer) -> Layers {
         Layers {
             front: l == CopperLayer::F,
             back: l == CopperLayer::B,
         }
     }
-    pub fn has(self, l: CopperLayer) -> bool {
+    pub(crate) fn has(self, l: CopperLayer) -> bool {
         match l {
             CopperLayer::F => self.front,
             CopperLayer::B => self.back,
@@ -98,7 +98,7 @@ impl Layers {
 
 /// A convex piece of copper before growing: `core` grown by `radius`.
 #[derive(Clone, Debug)]
-pub struct CopperPiece {
+pub(crate) struct CopperPiece {
     pub layers: Layers,
     pub net: String,
     pub core: Vec<DVec2>,
@@ -108,12 +108,12 @@ pub struct CopperPiece {
 impl CopperPiece {
     /// Copper-to-copper distance to another piece (0 when they touch or overlap), layers
     /// not considered.
-    pub fn gap(&self, o: &CopperPiece) -> f64 {
+    pub(crate) fn gap(&self, o: &CopperPiece) -> f64 {
         (core_distance(&self.core, &o.core) - self.radius - o.radius).max(0.0)
     }
 
     /// Whether the two pieces share a copper layer.
-    pub fn shares_layer(&self, o: &CopperPiece) -> bool {
+    pub(crate) fn shares_layer(&self, o: &CopperPiece) -> bool {
         (self.layers.front && o.layers.front) || (self.layers.back && o.layers.back)
     }
 }
@@ -196,7 +196,7 @@ fn pad_piece(p: &Pad, at: DVec2, angle: f64) -> (Vec<DVec2>, f64) {
 
 /// Every piece of copper on the board: pads (through-hole ones on both layers), vias, and
 /// each segment of each track (arcs flattened within `sagitta`, the radius grown to cover).
-pub fn copper_pieces(b: &Board, sagitta: f64) -> Vec<CopperPiece> {
+pub(crate) fn copper_pieces(b: &Board, sagitta: f64) -> Vec<CopperPiece> {
     let mut out = Vec::new();
     for f in &b.footprints {
         let Some(fp) = footprint::get(&f.footprint) else {
@@ -243,7 +243,7 @@ pub fn copper_pieces(b: &Board, sagitta: f64) -> Vec<CopperPiece> {
 /// Copper of a net that connects a pour island it overlaps: a point and the radius of
 /// copper around it.
 #[derive(Clone, Debug)]
-pub struct Anchor {
+pub(crate) struct Anchor {
     pub layers: Layers,
     pub net: String,
     pub at: DVec2,
@@ -261,7 +261,7 @@ const TRACK_SAMPLE: f64 = 0.05;
 /// half its width. A fill island anchored by none of its own net's is removed. Only nets
 /// that have a zone can anchor one, so the copper of the others (the data tracks, by far the
 /// most track length) is not sampled.
-pub fn anchors(b: &Board) -> Vec<Anchor> {
+pub(crate) fn anchors(b: &Board) -> Vec<Anchor> {
     let zoned: std::collections::BTreeSet<&str> = b.zones.iter().map(|z| z.net.as_str()).collect();
     let mut out = Vec::new();
     for f in &b.footprints {

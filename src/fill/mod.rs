@@ -20,8 +20,8 @@
 //! non-zero rule). Zones fill in parallel; the result is in zone order and each zone's
 //! computation is sequential, so the output does not depend on the thread count.
 
-pub mod fracture;
-pub mod knockout;
+pub(crate) mod fracture;
+pub(crate) mod knockout;
 
 use std::collections::BTreeMap;
 
@@ -40,11 +40,11 @@ use knockout::Layers;
 
 /// KiCad's filler adds this to every clearance (`ADVANCED_CFG::m_ExtraClearance`, mm) so a
 /// fill exactly at the rule never trips DRC on rounding.
-pub const EXTRA_CLEARANCE: f64 = 0.0005;
+pub(crate) const EXTRA_CLEARANCE: f64 = 0.0005;
 
 /// KiCad erodes and dilates by `min_thickness / 2` less this (mm), so a neck exactly
 /// `min_thickness` wide survives.
-pub const MIN_THICKNESS_EPSILON: f64 = 0.001;
+pub(crate) const MIN_THICKNESS_EPSILON: f64 = 0.001;
 
 /// Ring vertices closer than this to the line through their neighbours are dropped (nm);
 /// see [`to_grid`].
@@ -202,7 +202,7 @@ fn rounded_ring(core: &[DVec2], r: f64, max_error: f64) -> Ring {
 }
 
 /// Fills every zone of `b` (see the module doc); index for index with `b.zones`.
-pub fn fill_zones(b: &Board, rules: &DesignRules) -> Vec<ZoneFill> {
+pub(crate) fn fill_zones(b: &Board, rules: &DesignRules) -> Vec<ZoneFill> {
     if b.zones.is_empty() {
         return Vec::new();
     }

@@ -50,7 +50,7 @@ fn command(bin: &Path) -> Command {
 
 /// Runs DRC on a board as written (its `.kicad_pro` must sit beside it) and parses the
 /// report. The zones carry pcbend's fills (`crate::fill`); kicad-cli 9 checks them as stored.
-pub fn drc(board: &Path) -> Result<DrcSummary, CliError> {
+pub(crate) fn drc(board: &Path) -> Result<DrcSummary, CliError> {
     let bin = find().ok_or(CliError::NotInstalled)?;
     let report = board.with_extension("drc.json");
     let t = std::time::Instant::now();

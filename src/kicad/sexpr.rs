@@ -4,7 +4,7 @@
 use std::fmt::Write;
 
 /// A millimetre value on KiCad's 1 nm grid, printed with at most six decimals.
-pub fn num(x: f64) -> String {
+pub(crate) fn num(x: f64) -> String {
     let nm = (x * 1e6).round() as i64;
     let neg = nm < 0;
     let a = nm.unsigned_abs();
@@ -23,7 +23,7 @@ pub fn num(x: f64) -> String {
 }
 
 /// A KiCad string literal.
-pub fn string(s: &str) -> String {
+pub(crate) fn string(s: &str) -> String {
     let mut out = String::from("\"");
     for c in s.chars() {
         match c {
@@ -39,7 +39,7 @@ pub fn string(s: &str) -> String {
 
 /// A deterministic UUID (version-5 layout) from a textual key, so the same board always gets
 /// the same ids and DRC reports stay diffable.
-pub fn uuid(key: &str) -> String {
+pub(crate) fn uuid(key: &str) -> String {
     // two independent FNV-1a 64-bit hashes give 128 bits
     let h = |seed: u64| {
         let mut x = seed;

@@ -15,20 +15,20 @@ use crate::output::{OutFile, OutputError};
 
 /// Maps sheet millimetres (y up) to KiCad page coordinates (y down), with a margin.
 #[derive(Clone, Copy, Debug)]
-pub struct Frame {
+pub(crate) struct Frame {
     pub x0: f64,
     pub y0: f64,
 }
 
 impl Frame {
-    pub fn for_board(b: &Board) -> Frame {
+    pub(crate) fn for_board(b: &Board) -> Frame {
         let bb = b.bbox();
         Frame {
             x0: 20.0 - bb.min.x,
             y0: 20.0 + bb.max.y,
         }
     }
-    pub fn p(&self, q: DVec2) -> String {
+    pub(crate) fn p(&self, q: DVec2) -> String {
         format!("{} {}", num(q.x + self.x0), num(self.y0 - q.y))
     }
 }
@@ -229,7 +229,11 @@ fn layer_name(l: crate::board::CopperLayer) -> &'static str {
 /// The `.kicad_pro` for a board file name: KiCad's DRC checks the board against the same
 /// `rules` the layout was made with, and offers the widths it uses (data trace, the hinges'
 /// gnd and vcc tracks) as presets.
-pub fn project_text(board_file_name: &str, rules: &DesignRules, hinge: &HingeSpec) -> String {
+pub(crate) fn project_text(
+    board_file_name: &str,
+    rules: &DesignRules,
+    hinge: &HingeSpec,
+) -> String {
     let pro = board_file_name.trim_end_matches(".kicad_pcb").to_string() + ".kicad_pro";
     let fields = [
         ("@FILENAME@", pro),
@@ -254,7 +258,7 @@ pub fn project_text(board_file_name: &str, rules: &DesignRules, hinge: &HingeSpe
 }
 
 /// Checks that a board path names a `.kicad_pcb` file.
-pub fn check_board_name(path: &FsPath) -> Result<String, OutputError> {
+pub(crate) fn check_board_name(path: &FsPath) -> Result<String, OutputError> {
     let fname = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -270,7 +274,7 @@ pub fn check_board_name(path: &FsPath) -> Result<String, OutputError> {
 
 /// `board.kicad_pcb` and `board.kicad_pro` beside it (KiCad reads the project only under the
 /// board's own base name).
-pub fn board_files(
+pub(crate) fn board_files(
     b: &Board,
     path: &FsPath,
     rules: &DesignRules,

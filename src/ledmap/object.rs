@@ -199,8 +199,9 @@ impl AssemblyFile {
         Ok(a)
     }
 
-    pub fn json(&self) -> String {
-        serde_json::to_string_pretty(self).unwrap_or_default() + "\n"
+    /// The assembly file's text (an error, never an empty file, if serialising failed).
+    pub fn json(&self) -> Result<String, serde_json::Error> {
+        serde_json::to_string_pretty(self).map(|s| s + "\n")
     }
 }
 
@@ -426,7 +427,7 @@ mod tests {
         assert!(is_assembly(text));
         let a = AssemblyFile::parse(text).unwrap();
         assert_eq!(a.parts[0].channel, 0);
-        assert_eq!(AssemblyFile::parse(&a.json()).unwrap(), a);
+        assert_eq!(AssemblyFile::parse(&a.json().unwrap()).unwrap(), a);
         assert!(!is_assembly(r#"{"format":"pcbend-ledmap-2","leds":[]}"#));
         assert!(AssemblyFile::parse(r#"{"format":"pcbend-assembly-1","parts":[]}"#).is_err());
         let v7 = text.replace("-1\"", "-7\"");

@@ -27,7 +27,7 @@ pub enum Channels {
 
 /// What `pcbend assemble` was asked for.
 #[derive(Clone, Copy, Debug)]
-pub struct RingOptions {
+pub(crate) struct RingOptions {
     pub copies: usize,
     /// Direction of the rotation axis (any length > 0).
     pub axis: DVec3,
@@ -40,7 +40,7 @@ pub struct RingOptions {
 
 /// Where a copy meets the next: loop `from` of copy k+1 lies on loop `to` of copy k.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Seam {
+pub(crate) struct Seam {
     pub from: usize,
     pub to: usize,
     /// Largest distance between a vertex of the one and the nearest vertex of the other, mm.
@@ -49,7 +49,7 @@ pub struct Seam {
 
 /// An assembly of rotated copies and how it came out.
 #[derive(Clone, Debug)]
-pub struct Ring {
+pub(crate) struct Ring {
     pub file: AssemblyFile,
     /// Unit axis, angle between copies, and the point on the axis used.
     pub axis: DVec3,
@@ -137,7 +137,7 @@ fn loop_gap(a: &[DVec3], b: &[DVec3], at: &Rigid3) -> Option<f64> {
 }
 
 /// The first pair of loops (in order) that `step` carries one onto the other.
-pub fn seam(mesh: &MapMesh, loops: &[Vec<usize>], step: &Rigid3) -> Option<Seam> {
+pub(crate) fn seam(mesh: &MapMesh, loops: &[Vec<usize>], step: &Rigid3) -> Option<Seam> {
     let pts: Vec<Vec<DVec3>> = loops.iter().map(|l| points(mesh, l)).collect();
     (0..pts.len())
         .flat_map(|i| (0..pts.len()).map(move |j| (i, j)))
@@ -155,7 +155,7 @@ pub fn seam(mesh: &MapMesh, loops: &[Vec<usize>], step: &Rigid3) -> Option<Seam>
 
 /// A point of the axis (unit `axis`) about which a turn of `deg` carries one boundary loop
 /// onto another (module docs), with that seam; None when no pair of loops fits.
-pub fn find_centre(
+pub(crate) fn find_centre(
     mesh: &MapMesh,
     loops: &[Vec<usize>],
     axis: DVec3,
@@ -206,7 +206,7 @@ fn round(v: DVec3) -> [f64; 3] {
 
 /// The assembly of `opts.copies` copies of the tile whose map is at `map` (as the assembly
 /// will name it) and whose mesh is `mesh`.
-pub fn ring(map: &str, mesh: &MapMesh, opts: &RingOptions) -> Result<Ring, String> {
+pub(crate) fn ring(map: &str, mesh: &MapMesh, opts: &RingOptions) -> Result<Ring, String> {
     let n = opts.copies;
     if n == 0 {
         return Err("--copies must be at least 1".into());

@@ -199,12 +199,12 @@ pub fn run(a: &AssembleArgs) -> Result<String, LightError> {
         },
         other => other,
     })?;
-    crate::output::write_one(&a.output, r.file.json().into_bytes()).map_err(|e| {
-        LightError::Output {
-            path: a.output.display().to_string(),
-            msg: e.to_string(),
-        }
-    })?;
+    let out_err = |msg: String| LightError::Output {
+        path: a.output.display().to_string(),
+        msg,
+    };
+    let text = r.file.json().map_err(|e| out_err(e.to_string()))?;
+    crate::output::write_one(&a.output, text.into_bytes()).map_err(|e| out_err(e.to_string()))?;
     let mut s = format!(
         "pcbend assemble: {} copies of {}, {}° apart about {} through {}{}\n",
         a.copies,

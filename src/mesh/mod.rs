@@ -106,8 +106,12 @@ impl Mesh {
     }
 }
 
-pub mod load;
-pub mod validate;
+mod intersect;
+pub use intersect::{Crossing, first_crossing};
 
-pub use load::{Loaded, from_polygons, load};
-pub use validate::MeshError;
+pub mod load;
+pub(crate) mod validate;
+
+pub(crate) use load::from_polygons;
+pub use load::{Loaded, load};
+pub(crate) use validate::MeshError;

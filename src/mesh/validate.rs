@@ -17,9 +17,9 @@ use glam::DVec3;
 use super::{Edge, Mesh};
 
 /// Relative area (times the squared bbox diagonal) below which a face is degenerate.
-pub const DEGENERATE_AREA_REL: f64 = 1e-9;
+pub(crate) const DEGENERATE_AREA_REL: f64 = 1e-9;
 /// Smallest allowed triangle angle in degrees.
-pub const MIN_ANGLE_DEG: f64 = 1.0;
+pub(crate) const MIN_ANGLE_DEG: f64 = 1.0;
 
 /// Everything that can be wrong with an input mesh. Messages name the element (0-based
 /// indices) and say what to do about it.
@@ -81,9 +81,29 @@ pub enum MeshError {
     )]
     Unorientable { face: usize },
     #[error(
+        "{}: the surface passes through itself, so it cannot be unfolded and folded back; move the faces apart in your modeller (or run a self-intersection repair, e.g. MeshLab's \"Select Self Intersecting Faces\", PyMeshFix)",
+        crossing_text(*.face, *.other, .at)
+    )]
+    SelfIntersecting {
+        face: usize,
+        other: usize,
+        at: DVec3,
+    },
+    #[error(
         "scale {scale} is invalid; --scale must be a positive finite number (mm per input unit)"
     )]
     BadScale { scale: f64 },
+}
+
+fn crossing_text(face: usize, other: usize, at: &DVec3) -> String {
+    let at = format!("({:.3}, {:.3}, {:.3}) mm", at.x, at.y, at.z);
+    if face == other {
+        format!("face {face} (0-based) is a polygon whose triangles cross each other at {at}")
+    } else {
+        format!(
+            "faces {face} and {other} (0-based) cross or touch at {at}, away from any vertex or edge they share"
+        )
+    }
 }
 
 fn parse_location(path: &std::path::Path, line: usize, message: &str) -> String {
@@ -146,7 +166,7 @@ fn tri_area(p: [DVec3; 3]) -> f64 {
 /// Validate raw polygons and build the mesh. Returns the mesh and human-readable warnings.
 /// The numbered steps run in this order because each relies on the ones before (e.g. the
 /// orientation BFS needs manifold edges), and the first failing step names the error.
-pub fn build(
+pub(crate) fn build(
     vertices: Vec<DVec3>,
     polygons: Vec<Vec<usize>>,
 ) -> Result<(Mesh, Vec<String>), MeshError> {
@@ -160,6 +180,14 @@ pub fn build(
     check_duplicates(&tris, &src)?;
     let uses = EdgeUses::new(&tris, &src)?;
     check_vertex_fans(&tris, &uses, vertices.len())?;
+    if let Some(c) = super::first_crossing(&vertices, &tris) {
+        let (face, other) = (src[c.a].min(src[c.b]), src[c.a].max(src[c.b]));
+        return Err(MeshError::SelfIntersecting {
+            face,
+            other,
+            at: c.at,
+        });
+    }
     let components = orient_consistently(&mut tris, &uses, &src, &mut warnings)?;
     face_outward(
         &vertices,
@@ -548,7 +576,7 @@ fn drop_unreferenced(
 /// Build `Mesh.edges` / `Mesh.face_edges` for consistently oriented, edge-manifold faces.
 /// Edges are numbered in order of first appearance (faces in order, then k = 0, 1, 2);
 /// `faces.0` of each edge is the face that first traverses it, which goes `v[0] -> v[1]`.
-pub fn topology(faces: &[[usize; 3]]) -> (Vec<Edge>, Vec<[usize; 3]>) {
+pub(crate) fn topology(faces: &[[usize; 3]]) -> (Vec<Edge>, Vec<[usize; 3]>) {
     let mut edges: Vec<Edge> = Vec::new();
     let mut index: HashMap<(usize, usize), usize> = HashMap::new();
     let mut face_edges = vec![[0usize; 3]; faces.len()];

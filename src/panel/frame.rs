@@ -13,7 +13,7 @@ use crate::rules::DesignRules;
 
 /// The frame's Edge.Cuts and the centres of its tooling holes and fiducials.
 #[derive(Clone, Debug, Default)]
-pub struct FrameParts {
+pub(crate) struct FrameParts {
     pub edge_cuts: Vec<ArcPath>,
     pub tooling: Vec<DVec2>,
     pub fiducials: Vec<DVec2>,
@@ -22,7 +22,7 @@ pub struct FrameParts {
 /// A closed contour with the pieces `cuts` take out of its line steps (each cut lies on
 /// the step numbered `step`): the open paths that are left, each cut's ends exactly on
 /// the path ends (so the tab sides that start there join them).
-pub fn cut_contour(c: &ArcPath, cuts: &[Cut]) -> Vec<ArcPath> {
+pub(crate) fn cut_contour(c: &ArcPath, cuts: &[Cut]) -> Vec<ArcPath> {
     if cuts.is_empty() {
         return vec![c.clone()];
     }
@@ -63,7 +63,12 @@ pub fn cut_contour(c: &ArcPath, cuts: &[Cut]) -> Vec<ArcPath> {
 /// The frame of a layout: outer rectangle, each row's opening with rounded corners and the
 /// tabs' cuts (`rail_cuts`, `step` = 4 × opening + the side's index in
 /// [`super::tabs::DIRS`]), tooling holes and fiducials.
-pub fn frame(lay: &Layout, spec: &PanelSpec, rules: &DesignRules, rail_cuts: &[Cut]) -> FrameParts {
+pub(crate) fn frame(
+    lay: &Layout,
+    spec: &PanelSpec,
+    rules: &DesignRules,
+    rail_cuts: &[Cut],
+) -> FrameParts {
     let r = rules.mill / 2.0;
     let mut parts = FrameParts::default();
     let (olo, ohi) = (lay.outer.min, lay.outer.max);

@@ -13,7 +13,7 @@ use crate::geom::Aabb;
 /// The grid: each board's offset (added to its coordinates), each row's opening in the
 /// frame, the frame's outer box, and each board's cell (row, column); row 0 is the top one.
 #[derive(Clone, Debug)]
-pub struct Layout {
+pub(crate) struct Layout {
     pub offsets: Vec<DVec2>,
     pub cells: Vec<(usize, usize)>,
     pub openings: Vec<Aabb>,
@@ -22,7 +22,7 @@ pub struct Layout {
 
 impl Layout {
     /// The opening board `k` sits in.
-    pub fn opening_of(&self, k: usize) -> &Aabb {
+    pub(crate) fn opening_of(&self, k: usize) -> &Aabb {
         &self.openings[self.cells[k].0]
     }
 }
@@ -32,7 +32,7 @@ fn um(x: f64) -> f64 {
     (x * 1000.0).round() / 1000.0
 }
 
-pub fn grid(boards: &[&Board], spec: &PanelSpec) -> Layout {
+pub(crate) fn grid(boards: &[&Board], spec: &PanelSpec) -> Layout {
     let n = boards.len();
     let cols = (n as f64).sqrt().ceil().max(1.0) as usize;
     let rows = n.div_ceil(cols);

@@ -14,9 +14,9 @@
 //! with their fills, footprints, silk, slots) is moved unchanged: the fills stay valid
 //! because nothing new comes near the copper (tabs and holes lie outside the outlines).
 
-pub mod frame;
-pub mod layout;
-pub mod tabs;
+pub(crate) mod frame;
+pub(crate) mod layout;
+pub(crate) mod tabs;
 
 use glam::DVec2;
 
@@ -28,7 +28,7 @@ use crate::rules::DesignRules;
 /// `default.json`, the defaults every `kikit panelize` option starts from, and the
 /// `jlcTooling.json` preset) unless it says otherwise.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PanelSpec {
+pub(crate) struct PanelSpec {
     /// Rail (frame) width: KiKit `framing.width` 5 mm.
     pub rail: f64,
     /// Backbone between two rows of boards: KiKit's `layout.hbackbone` (0 there, i.e. none,
@@ -69,7 +69,7 @@ pub struct PanelSpec {
 }
 
 impl PanelSpec {
-    pub const KIKIT: PanelSpec = PanelSpec {
+    pub(crate) const KIKIT: PanelSpec = PanelSpec {
         rail: 5.0,
         backbone: 5.0,
         space: 2.0,
@@ -92,9 +92,9 @@ impl Default for PanelSpec {
 }
 
 /// Footprints of the panel's marks and holes in the embedded library.
-pub const FIDUCIAL: &str = "Fiducial_1mm_Mask2mm";
-pub const MOUSE_BITE: &str = "MouseBite_NPTH_0.5mm";
-pub const TOOLING_HOLE: &str = "ToolingHole_NPTH_1.152mm";
+pub(crate) const FIDUCIAL: &str = "Fiducial_1mm_Mask2mm";
+pub(crate) const MOUSE_BITE: &str = "MouseBite_NPTH_0.5mm";
+pub(crate) const TOOLING_HOLE: &str = "ToolingHole_NPTH_1.152mm";
 
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum PanelError {
@@ -129,20 +129,20 @@ pub struct Panel {
 /// One board of the panel: its items moved into place, its outer contour (as a path and
 /// as segments) and its box.
 #[derive(Clone, Debug)]
-pub struct PlacedBoard {
+pub(crate) struct PlacedBoard {
     pub board: Board,
     /// Index of the outer contour in `board.edge_cuts`.
     pub outer: usize,
 }
 
 impl PlacedBoard {
-    pub fn outer_path(&self) -> &ArcPath {
+    pub(crate) fn outer_path(&self) -> &ArcPath {
         &self.board.edge_cuts[self.outer]
     }
 }
 
 /// Moves every item of a board by `off`.
-pub fn translate(b: &Board, off: DVec2) -> Board {
+pub(crate) fn translate(b: &Board, off: DVec2) -> Board {
     let mv = |p: &ArcPath| p.map(|q| q + off);
     let note = |n: &Note| Note {
         at: n.at + off,
@@ -177,7 +177,7 @@ pub fn translate(b: &Board, off: DVec2) -> Board {
 }
 
 /// The contour of a board with the largest area: its outline (the rest are slots).
-pub fn outer_contour(b: &Board) -> Option<usize> {
+pub(crate) fn outer_contour(b: &Board) -> Option<usize> {
     (0..b.edge_cuts.len()).max_by(|&i, &j| {
         let a = |k: usize| crate::geom::signed_area(&b.edge_cuts[k].polyline(0.2)).abs();
         a(i).total_cmp(&a(j))
@@ -204,7 +204,11 @@ fn mark(footprint: &str, reference: String, at: DVec2) -> PlacedFootprint {
 /// Builds the panel of `boards` (each a board of its own, e.g. the patch boards), named
 /// `name`: grid layout, tabs with mouse bites, frame with tooling holes and fiducials, every
 /// outline cut where a tab joins it.
-pub fn build(boards: &[&Board], name: &str, rules: &DesignRules) -> Result<Panel, PanelError> {
+pub(crate) fn build(
+    boards: &[&Board],
+    name: &str,
+    rules: &DesignRules,
+) -> Result<Panel, PanelError> {
     let spec = PanelSpec::KIKIT;
     if boards.is_empty() {
         return Err(PanelError::Empty);
@@ -291,7 +295,7 @@ pub fn build(boards: &[&Board], name: &str, rules: &DesignRules) -> Result<Panel
 }
 
 /// What the fab's order notes say of a panel.
-pub fn order_note(p: &Panel) -> String {
+pub(crate) fn order_note(p: &Panel) -> String {
     format!(
         "\nPanel: {} boards in one {:.1} x {:.1} mm frame (panelised by the customer: order it \
          as one board of that size), held by {} tabs with {} mouse-bite holes; {} tooling holes \
@@ -301,7 +305,7 @@ pub fn order_note(p: &Panel) -> String {
 }
 
 /// The panel's file beside the combined board: `NAME-panel.kicad_pcb`.
-pub fn board_path(combined: &std::path::Path) -> std::path::PathBuf {
+pub(crate) fn board_path(combined: &std::path::Path) -> std::path::PathBuf {
     crate::patches::sibling(combined, "-panel")
 }
 

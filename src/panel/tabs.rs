@@ -29,7 +29,7 @@ use crate::rules::DesignRules;
 
 /// The four directions a tab leaves a board in (and the frame side it reaches): top,
 /// bottom, right, left.
-pub const DIRS: [DVec2; 4] = [
+pub(crate) const DIRS: [DVec2; 4] = [
     DVec2::new(0.0, 1.0),
     DVec2::new(0.0, -1.0),
     DVec2::new(1.0, 0.0),
@@ -60,7 +60,7 @@ struct Seg {
 
 /// Where a tab ends.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Target {
+pub(crate) enum Target {
     /// The side in `DIRS[side]` of the frame's opening `opening`.
     Rail {
         opening: usize,
@@ -71,15 +71,17 @@ pub enum Target {
 
 /// A piece of a line step (or rail side) the tab takes away: `from`..`to` on the line.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Cut {
+pub(crate) struct Cut {
     pub step: usize,
     pub from: DVec2,
     pub to: DVec2,
 }
 
 #[derive(Clone, Debug)]
-pub struct Tab {
+pub(crate) struct Tab {
     pub board: usize,
+    /// Which side of the board the tab leaves by: the tests check every board has one down.
+    #[cfg_attr(not(test), allow(dead_code))]
     pub dir: usize,
     pub target: Target,
     /// The two sides, each with its fillets: from the board edge to the target.
@@ -91,19 +93,17 @@ pub struct Tab {
     pub cut_target: Cut,
     /// Corners of the strip (edge and target ends of both sides), for the spacing checks.
     pub quad: [DVec2; 4],
-    /// Longest side, mm.
-    pub length: f64,
 }
 
 /// Every tab of the panel.
 #[derive(Clone, Debug, Default)]
-pub struct Found {
+pub(crate) struct Found {
     pub tabs: Vec<Tab>,
 }
 
 impl Found {
     /// The cuts on board `k`'s outer contour.
-    pub fn cuts_on_board(&self, k: usize) -> Vec<Cut> {
+    pub(crate) fn cuts_on_board(&self, k: usize) -> Vec<Cut> {
         let mut out = Vec::new();
         for t in &self.tabs {
             if t.board == k {
@@ -116,14 +116,14 @@ impl Found {
         out
     }
     /// The cuts on the frame's openings, `step` = 4 × opening + the side's index in [`DIRS`].
-    pub fn rail_cuts(&self) -> Vec<Cut> {
+    pub(crate) fn rail_cuts(&self) -> Vec<Cut> {
         (self.tabs.iter())
             .filter(|t| matches!(t.target, Target::Rail { .. }))
             .map(|t| t.cut_target)
             .collect()
     }
     /// Tabs touching board `k`.
-    pub fn count(&self, k: usize) -> usize {
+    pub(crate) fn count(&self, k: usize) -> usize {
         (self.tabs.iter())
             .filter(|t| t.board == k || t.target == Target::Board(k))
             .count()
@@ -220,7 +220,7 @@ fn clip(a: DVec2, b: DVec2, lo: f64, hi: f64) -> Option<(DVec2, DVec2)> {
 /// The fillet of radius `r` in the corner at `c` between the tab side leaving along `s`
 /// and the edge leaving along `e` (unit vectors; the open gap lies between them): its
 /// tangent points on the edge and on the side, and the arc's midpoint.
-pub fn fillet(c: DVec2, s: DVec2, e: DVec2, r: f64) -> (DVec2, DVec2, DVec2) {
+pub(crate) fn fillet(c: DVec2, s: DVec2, e: DVec2, r: f64) -> (DVec2, DVec2, DVec2) {
     let phi = s.angle_to(e).abs();
     let t = r / (phi / 2.0).tan();
     let bis = (s + e).normalize();
@@ -427,7 +427,6 @@ impl Ctx<'_> {
                 to: ends[1][1],
             },
             quad: [quad[0], quad[1], quad[3], quad[2]],
-            length: pr.length,
         }
     }
 
@@ -489,7 +488,7 @@ impl Ctx<'_> {
 }
 
 /// Finds the tabs of the panel.
-pub fn find(
+pub(crate) fn find(
     placed: &[PlacedBoard],
     lay: &Layout,
     spec: &PanelSpec,

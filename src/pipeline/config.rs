@@ -94,7 +94,7 @@ impl Config {
 }
 
 /// Checks the options that need no geometry, before anything runs or is written.
-pub fn check_options(cfg: &Config) -> Result<(), Error> {
+pub(crate) fn check_options(cfg: &Config) -> Result<(), Error> {
     cfg.rules.validate()?;
     cfg.unfold
         .hinge
@@ -153,8 +153,10 @@ pub fn load_module(name: &str) -> Result<Module, Error> {
     if let Some(m) = module::builtin(name) {
         return Ok(m);
     }
-    module::load(std::path::Path::new(name))
-        .map_err(|e| Error::Options(format!("--module {name}: {e}")))
+    module::load(std::path::Path::new(name)).map_err(|source| Error::Module {
+        name: name.to_string(),
+        source,
+    })
 }
 
 /// The built-in connector module (one per patch, `J1`, `J2`, …).

@@ -29,8 +29,10 @@ use std::time::Instant;
 
 pub use crate::outline::build_board;
 pub use circuit::{Circuit, circuit};
-pub use compute::{StageSeconds, build_diffuser, compute};
-pub use config::{Config, check_options, load_module};
+pub(crate) use compute::StageSeconds;
+pub use compute::{build_diffuser, compute};
+pub(crate) use config::check_options;
+pub use config::{Config, load_module};
 pub use design::{Design, design, orient_open};
 
 use crate::error::Error;
@@ -60,6 +62,9 @@ pub fn run(cfg: &Config) -> Result<Report, Error> {
     let support_mesh = support.as_ref().map(|s| &s.mesh);
     let files = outputs::files(&d, cfg, support_mesh, diffuser.as_ref(), &name)?;
     crate::output::write_all(&files)?;
+    for p in outputs::stale(&d, cfg) {
+        std::fs::remove_file(&p).map_err(|e| crate::output::OutputError::io(&p, e))?;
+    }
     (rep.outputs).extend(files.iter().map(|(p, _)| p.display().to_string()));
     rep.seconds.write = t.elapsed().as_secs_f64();
 

@@ -44,9 +44,7 @@ pub(crate) fn written_boards<'a>(d: &'a Design, cfg: &Config) -> Vec<WrittenBoar
 /// Every file a run writes besides the report and the fab package, in the order the report
 /// lists them: the footprint library (boards with parts), the board and its project, the
 /// support STL, the diffuser STL, the LED map, the debugging drawings. They are written
-/// together, all or nothing ([`crate::output::write_all`]). An LED map left from an earlier
-/// run beside a board that has no LEDs now is removed: it would describe LEDs that are not
-/// there.
+/// together, all or nothing ([`crate::output::write_all`]).
 pub(crate) fn files(
     d: &Design,
     cfg: &Config,
@@ -79,19 +77,15 @@ pub(crate) fn files(
             .map_err(Error::Internal)?;
         files.push((path.clone(), data));
     }
-    let stem = cfg.output.with_extension("");
-    let j = PathBuf::from(format!("{}.leds.json", stem.display()));
-    let c = PathBuf::from(format!("{}.leds.csv", stem.display()));
-    if leds.is_empty() {
-        for p in [&j, &c] {
-            let _ = std::fs::remove_file(p);
-        }
-    } else {
+    let [j, c] = led_map_paths(cfg);
+    if !leds.is_empty() {
         let limit = (d.circuit.as_ref())
             .and_then(|c| c.power.as_ref())
             .map(|p| p.limit_a);
         let m = crate::ledmap::build(&d.mesh, &d.sheet, leds, limit);
-        files.push((j, crate::ledmap::json(&m).into_bytes()));
+        let json = crate::ledmap::json(&m)
+            .map_err(|e| Error::Internal(format!("the LED map does not serialise: {e}")))?;
+        files.push((j, json.into_bytes()));
         files.push((c, crate::ledmap::csv(&m).into_bytes()));
     }
     if let Some(dir) = &cfg.dump_stages {
@@ -100,4 +94,25 @@ pub(crate) fn files(
         files.push((dir.join(format!("{name}.sheet.svg")), svg.into_bytes()));
     }
     Ok(files)
+}
+
+/// `NAME.leds.json` and `NAME.leds.csv` beside the board.
+fn led_map_paths(cfg: &Config) -> [PathBuf; 2] {
+    let stem = cfg.output.with_extension("");
+    ["json", "csv"].map(|ext| PathBuf::from(format!("{}.leds.{ext}", stem.display())))
+}
+
+/// Files an earlier run left that this run's outputs make wrong: the LED map beside a board
+/// that has no LEDs now (it would describe LEDs that are not there). They are removed only
+/// after the new set is written, so a failed run leaves every earlier file as it was.
+pub(crate) fn stale(d: &Design, cfg: &Config) -> Vec<PathBuf> {
+    let no_leds = d.circuit.as_ref().is_none_or(|c| c.leds.is_empty());
+    if no_leds {
+        led_map_paths(cfg)
+            .into_iter()
+            .filter(|p| p.exists())
+            .collect()
+    } else {
+        Vec::new()
+    }
 }

@@ -218,16 +218,72 @@ fn open_surface_pocket_is_a_window_to_the_back() {
     assert_eq!(self_intersections(&b.out), 0);
 }
 
+/// A pocket whose rectangle would reach into the chamfers is left out: the support is built,
+/// and the warning gives the recess to cut by hand.
 #[test]
-fn a_pocket_off_its_face_is_an_error() {
+fn a_pocket_off_its_face_is_left_out_with_a_warning() {
     let m = icosahedron(35.0);
     let mut pk = header_on(&m, 3);
     let shift = (m.face_points(3)[0] - pk.pins[1]) * 0.9; // into a corner
     for p in &mut pk.pins {
         *p += shift;
     }
-    assert!(matches!(
-        build(&m, &all_hinges(&m, 1.7), &opts(&m, vec![pk], None)),
-        Err(SupportError::Pocket { face: 3, .. })
-    ));
+    let b = build(&m, &all_hinges(&m, 1.7), &opts(&m, vec![pk], None)).unwrap();
+    b.out.check_closed_manifold().unwrap();
+    assert!(b.pockets.is_empty());
+    let w = b
+        .warnings
+        .iter()
+        .find(|w| w.starts_with("face 3: no connector pocket"));
+    let w = w.unwrap_or_else(|| panic!("{:?}", b.warnings));
+    assert!(
+        w.contains("past the face's flat region") && w.contains("10.3 x 2.7 mm recess 3.7 mm deep"),
+        "{w}"
+    );
+}
+
+/// A small face at the edge of a strongly curved open surface (18 mm cells, a cap falling
+/// 6 mm in its first cell): the thicker the shell, the smaller its inner face. The pocket
+/// steps down from the window as planned (2 mm shell) to a window cut down to the inner
+/// face (4.5 mm) to a blind pocket in the wall (8 mm), each with a warning, and every
+/// support is built and closed.
+#[test]
+fn a_pocket_on_a_small_boundary_face_degrades_step_by_step() {
+    let (v, faces) = crate::testmesh::cap_grid(18.0, 80.0, 54.0);
+    let m = make_mesh(v, faces);
+    let pk = header_on(&m, 2);
+    let mut seen = Vec::new();
+    for th in [2.0, 4.5, 8.0] {
+        let o = SupportOptions {
+            thickness: th,
+            ..opts(&m, vec![pk.clone()], None)
+        };
+        let b = build(&m, &all_hinges(&m, 1.7), &o).unwrap_or_else(|e| panic!("{th} mm: {e}"));
+        b.out.check_closed_manifold().unwrap();
+        assert_eq!(self_intersections(&b.out), 0, "{th} mm");
+        let w: Vec<&String> = (b.warnings.iter())
+            .filter(|w| w.starts_with("face 2: ") && !w.contains("engraved number"))
+            .collect();
+        assert_eq!(b.pockets.len(), 1, "{th} mm: {w:?}");
+        seen.push((
+            b.pockets[0].channel,
+            w.len(),
+            w.first().map(|w| w.to_string()),
+        ));
+    }
+    assert_eq!(seen[0].0, Channel::Back);
+    assert_eq!(seen[0].1, 0, "{seen:?}");
+    assert_eq!(seen[1].0, Channel::Back);
+    assert!(
+        seen[1]
+            .2
+            .as_ref()
+            .is_some_and(|w| w.contains("cut down to it")),
+        "{seen:?}"
+    );
+    assert_eq!(seen[2].0, Channel::Blind);
+    assert!(
+        seen[2].2.as_ref().is_some_and(|w| w.contains("blind")),
+        "{seen:?}"
+    );
 }

@@ -204,21 +204,38 @@ pub(crate) fn plan(
     };
     // loops (3D, on the outer face) the labels must keep clear of
     let mut keep_out: Vec<Vec<Vec<DVec3>>> = vec![Vec::new(); nf];
-    // every pocket first, so no channel comes out where another connector sits
+    // every pocket first, so no channel comes out where another connector sits; a pocket
+    // that cannot be built is left to the user with a warning (it is a convenience: the
+    // board and the support are still right without it)
+    let mut rects = Vec::with_capacity(pockets.len());
     for pk in pockets {
-        let rect = pocket_rect(s, pk, clearance)?;
-        keep_out[pk.face].push(rect);
+        check_pocket(s, pk)?;
+        match pocket_rect(s, pk, clearance) {
+            Ok(rect) => {
+                keep_out[pk.face].push(rect.clone());
+                rects.push(Some(rect));
+            }
+            Err(why) => {
+                plan.warnings.push(no_pocket(pk, clearance, &why));
+                rects.push(None);
+            }
+        }
     }
-    for pk in pockets {
-        plan_pocket(
+    for (pk, rect) in pockets.iter().zip(rects) {
+        let Some(rect) = rect else { continue };
+        let planned = plan_pocket(
             s,
             labels,
             pk,
+            rect,
             clearance,
             closed_shell,
             &mut plan,
             &mut keep_out,
-        )?;
+        );
+        if let Err(why) = planned {
+            plan.warnings.push(no_pocket(pk, clearance, &why));
+        }
     }
     let placed: Vec<Result<Option<LabelCuts>, SupportError>> = labels
         .par_iter()
@@ -256,9 +273,9 @@ fn label_fits(
     matches!(place_label(s, l, &k), Ok(Some(_)))
 }
 
-/// The pocket's opening on its face: the pins' pad squares grown by the clearance, as a
-/// rectangle along the pin row; an error when it leaves the face's flat region.
-fn pocket_rect(s: &Surfaces, pk: &Pocket, clearance: f64) -> Result<Vec<DVec3>, SupportError> {
+/// The pocket data the circuit hands over is consistent: a face of the mesh, pins with a size.
+/// (A failure here is a bug upstream, not the geometry's: it stays an error.)
+fn check_pocket(s: &Surfaces, pk: &Pocket) -> Result<(), SupportError> {
     let nf = s.mesh.faces.len();
     let bad = |reason: String| SupportError::Pocket {
         face: pk.face,
@@ -270,6 +287,24 @@ fn pocket_rect(s: &Surfaces, pk: &Pocket, clearance: f64) -> Result<Vec<DVec3>, 
     if pk.pins.is_empty() || !(pk.pad > 0.0 && pk.depth > 0.0) {
         return Err(bad("no pins, or a pin without size or depth".into()));
     }
+    Ok(())
+}
+
+/// The warning for a pocket left out: why, and the recess to cut by hand (the pins' pad
+/// squares grown by the clearance, as deep as pins and solder reach plus the clearance).
+fn no_pocket(pk: &Pocket, clearance: f64, why: &str) -> String {
+    format!(
+        "face {}: no connector pocket in the support ({why}); cut a {} recess {:.1} mm deep \
+         under the header's pins by hand, or the board will not lie flat",
+        pk.face,
+        no_pocket_size(pk, clearance),
+        pk.depth + clearance
+    )
+}
+
+/// The pocket's opening on its face: the pins' pad squares grown by the clearance, as a
+/// rectangle along the pin row; the reason when it leaves the face's flat region.
+fn pocket_rect(s: &Surfaces, pk: &Pocket, clearance: f64) -> Result<Vec<DVec3>, String> {
     let a = pk.face;
     let n = s.normal(a);
     let row = if pk.pins.len() > 1 {
@@ -294,38 +329,73 @@ fn pocket_rect(s: &Surfaces, pk: &Pocket, clearance: f64) -> Result<Vec<DVec3>, 
         .reduce(f64::min)
         && m < POCKET_MARGIN
     {
-        return Err(bad(format!(
-            "the pocket around the connector's pins reaches {:.2} mm past the face's flat \
-             region (chamfers and corners)",
+        return Err(format!(
+            "the pocket around the connector's pins would reach {:.2} mm past the face's flat \
+             region, into chamfers and corners",
             POCKET_MARGIN - m
-        )));
+        ));
     }
     Ok(rect)
 }
 
+/// A shell's window cut down to what the inner face has room for: the pocket rectangle
+/// clipped by the inner triangle (seen along the face normal) shrunk by twice the margin,
+/// with its image on the inner face and how many pins' pad squares lie wholly inside it.
+/// None when no pad-sized window is left.
+fn clipped_window(
+    s: &Surfaces,
+    pk: &Pocket,
+    rect: &[DVec3],
+    tri: [DVec3; 3],
+) -> Option<(Vec<DVec3>, Vec<DVec3>, usize)> {
+    let n = s.normal(pk.face);
+    let fr = Frame::new(rect[0], rect[1] - rect[0], n);
+    let t2 = ccw(tri.iter().map(|&p| fr.to2(p)).collect());
+    let mut poly = ccw(rect.iter().map(|&p| fr.to2(p)).collect());
+    for i in 0..3 {
+        let (p, e) = (t2[i], t2[(i + 1) % 3] - t2[i]);
+        let len = e.length();
+        poly = crate::geom::clip_convex(&poly, |x| e.perp_dot(x - p) / len - 2.0 * POCKET_MARGIN);
+    }
+    if poly.len() < 3 || crate::geom::signed_area(&poly) < pk.pad * pk.pad {
+        return None;
+    }
+    let top: Vec<DVec3> = poly.iter().map(|&p| fr.to3(p)).collect();
+    let win = project_loop(&top, -n, tri[0], tri_normal(tri))
+        .filter(|w| inside_triangle(w, tri, POCKET_MARGIN))?;
+    let h = pk.pad / 2.0;
+    let corners = [(-h, -h), (h, -h), (h, h), (-h, h)].map(|(x, y)| DVec2::new(x, y));
+    let free = (pk.pins.iter())
+        .filter(|&&c| corners.iter().all(|&d| in_convex(fr.to2(c) + d, &poly)))
+        .count();
+    Some((top, win, free))
+}
+
+/// Plans one pocket and the cable's way out, falling back to a blind pocket, then (in a
+/// shell) to a window cut down to the inner face, each with a warning; the reason when no
+/// pocket at all can be built.
+#[allow(clippy::too_many_arguments)]
 fn plan_pocket(
     s: &Surfaces,
     labels: &[FaceLabel],
     pk: &Pocket,
+    rect: Vec<DVec3>,
     clearance: f64,
     closed_shell: bool,
     plan: &mut Plan,
     keep_out: &mut [Vec<Vec<DVec3>>],
-) -> Result<(), SupportError> {
-    let bad = |reason: String| SupportError::Pocket {
-        face: pk.face,
-        reason,
-    };
+) -> Result<(), String> {
     let a = pk.face;
     let n = s.normal(a);
-    let rect = pocket_rect(s, pk, clearance)?;
     let down = -n;
-    let blind = |plan: &mut Plan, why: &str| -> Result<Channel, SupportError> {
+    let mut top = rect;
+    let blind = |plan: &mut Plan, top: &[DVec3], why: &str| -> Result<Channel, String> {
         let depth = pk.depth + clearance;
-        if !s.solid_below(a, &rect, down, depth) {
-            return Err(bad(format!(
-                "the support is too thin under the connector for a {depth:.1} mm pocket"
-            )));
+        if !s.solid_below(a, top, down, depth) {
+            return Err(format!(
+                "{why}, and the support is too thin under the connector for a {depth:.1} mm \
+                 blind pocket"
+            ));
         }
         plan.warnings.push(format!(
             "face {a}: {why}; the connector's pocket is blind ({depth:.1} mm deep): drill the \
@@ -333,7 +403,7 @@ fn plan_pocket(
         ));
         plan.cuts.push(Cut {
             top: Surf::Outer(a),
-            pts: rect.clone(),
+            pts: top.to_vec(),
             dir: down,
             bend: None,
             bottom: Bottom::Floor(depth),
@@ -341,19 +411,121 @@ fn plan_pocket(
         Ok(Channel::Blind)
     };
     let channel = if let Some(tri) = s.inner[a] {
-        // a shell: a window through it
-        let win = project_loop(&rect, down, tri[0], tri_normal(tri))
-            .filter(|w| inside_triangle(w, tri, POCKET_MARGIN))
-            .ok_or_else(|| {
-                bad("the window under the connector does not fit the shell's inner face".into())
-            })?;
-        plan.cuts.push(Cut {
-            top: Surf::Outer(a),
-            pts: rect.clone(),
-            dir: down,
-            bend: None,
-            bottom: Bottom::Surface(Surf::Inner(a), win.clone()),
+        // a shell: a window through it; when the inner face is too small for it, a blind
+        // pocket in the wall, else the window cut down to the inner face
+        let full = project_loop(&top, down, tri[0], tri_normal(tri))
+            .filter(|w| inside_triangle(w, tri, POCKET_MARGIN));
+        let misfit = "the window under the connector does not fit the shell's inner face";
+        let win = match full {
+            Some(win) => Some(win),
+            None if s.solid_below(a, &top, down, pk.depth + clearance) => None,
+            None => {
+                let (cut, win, free) = clipped_window(s, pk, &top, tri)
+                    .ok_or_else(|| format!("{misfit}, not even cut down to it"))?;
+                let n = pk.pins.len();
+                plan.warnings.push(if free == n {
+                    format!(
+                        "face {a}: {misfit}; the window is cut down to it: all {n} pins' pads \
+                         pass, with less than the {clearance} mm clearance around them"
+                    )
+                } else {
+                    format!(
+                        "face {a}: {misfit}; the window is cut down to it and only {free} of \
+                         the {n} pins' pads pass: file the opening out to {} by hand",
+                        no_pocket_size(pk, clearance)
+                    )
+                });
+                top = cut;
+                Some(win)
+            }
+        };
+        match win {
+            None => blind(plan, &top, misfit)?,
+            Some(win) => shell_window(s, labels, a, &top, win, closed_shell, plan, keep_out),
+        }
+    } else {
+        // straight down first; else down past the pins, then turned toward a far face
+        let rect = &top;
+        let depth = pk.depth + clearance;
+        let kink: Vec<DVec3> = rect.iter().map(|&p| p + down * depth).collect();
+        let room = s.solid_below(a, rect, down, depth);
+        let dirs = exit_directions(s, a, &kink, down);
+        // a way out that leaves the far face room for its number first, any way out next
+        let found = [true, false].into_iter().find_map(|keep_label| {
+            let ok =
+                |x: &(usize, Vec<DVec3>)| !keep_label || label_fits(s, labels, x.0, &x.1, keep_out);
+            far_exit_solid(s, a, rect, down, keep_out)
+                .filter(ok)
+                .map(|x| (None, x))
+                .or_else(|| {
+                    dirs.iter().filter(|_| room).find_map(|&d| {
+                        far_exit_solid(s, a, &kink, d, keep_out)
+                            .filter(ok)
+                            .map(|x| (Some((depth, d)), x))
+                    })
+                })
         });
+        match found {
+            Some((bend, (b, exit))) => {
+                keep_out[b].push(exit.clone());
+                plan.cuts.push(Cut {
+                    top: Surf::Outer(a),
+                    pts: rect.clone(),
+                    dir: down,
+                    bend,
+                    bottom: Bottom::Surface(Surf::Outer(b), exit),
+                });
+                Channel::Through { exit_face: b }
+            }
+            None => blind(
+                plan,
+                rect,
+                "no straight channel through the solid fits one far face",
+            )?,
+        }
+    };
+    plan.pockets.push(PlacedPocket {
+        face: a,
+        outline: top,
+        depth: matches!(channel, Channel::Blind).then_some(pk.depth + clearance),
+        channel,
+    });
+    Ok(())
+}
+
+/// The recess a header needs, as "L x W mm" (see [`no_pocket`]).
+fn no_pocket_size(pk: &Pocket, clearance: f64) -> String {
+    let span = pk
+        .pins
+        .last()
+        .zip(pk.pins.first())
+        .map_or(0.0, |(a, b)| a.distance(*b));
+    let across = pk.pad + 2.0 * clearance;
+    format!("{:.1} x {across:.1} mm", span + across)
+}
+
+/// The window `top` (on outer face `a`) through a shell to `win` on its inner face, and in a
+/// hollow closed support the cable's way out of the hollow.
+#[allow(clippy::too_many_arguments)]
+fn shell_window(
+    s: &Surfaces,
+    labels: &[FaceLabel],
+    a: usize,
+    top: &[DVec3],
+    win: Vec<DVec3>,
+    closed_shell: bool,
+    plan: &mut Plan,
+    keep_out: &mut [Vec<Vec<DVec3>>],
+) -> Channel {
+    let down = -s.normal(a);
+    plan.cuts.push(Cut {
+        top: Surf::Outer(a),
+        pts: top.to_vec(),
+        dir: down,
+        bend: None,
+        bottom: Bottom::Surface(Surf::Inner(a), win.clone()),
+    });
+    {
         if !closed_shell {
             Channel::Back
         } else {
@@ -386,53 +558,7 @@ fn plan_pocket(
                 }
             }
         }
-    } else {
-        // straight down first; else down past the pins, then turned toward a far face
-        let depth = pk.depth + clearance;
-        let kink: Vec<DVec3> = rect.iter().map(|&p| p + down * depth).collect();
-        let room = s.solid_below(a, &rect, down, depth);
-        let dirs = exit_directions(s, a, &kink, down);
-        // a way out that leaves the far face room for its number first, any way out next
-        let found = [true, false].into_iter().find_map(|keep_label| {
-            let ok =
-                |x: &(usize, Vec<DVec3>)| !keep_label || label_fits(s, labels, x.0, &x.1, keep_out);
-            far_exit_solid(s, a, &rect, down, keep_out)
-                .filter(ok)
-                .map(|x| (None, x))
-                .or_else(|| {
-                    dirs.iter().filter(|_| room).find_map(|&d| {
-                        far_exit_solid(s, a, &kink, d, keep_out)
-                            .filter(ok)
-                            .map(|x| (Some((depth, d)), x))
-                    })
-                })
-        });
-        match found {
-            Some((bend, (b, exit))) => {
-                keep_out[b].push(exit.clone());
-                plan.cuts.push(Cut {
-                    top: Surf::Outer(a),
-                    pts: rect.clone(),
-                    dir: down,
-                    bend,
-                    bottom: Bottom::Surface(Surf::Outer(b), exit),
-                });
-                Channel::Through { exit_face: b }
-            }
-            None => blind(
-                plan,
-                "no straight channel through the solid fits one far face",
-            )?,
-        }
-    };
-    let outline = [rect[0], rect[1], rect[2], rect[3]];
-    plan.pockets.push(PlacedPocket {
-        face: a,
-        outline,
-        depth: matches!(channel, Channel::Blind).then_some(pk.depth + clearance),
-        channel,
-    });
-    Ok(())
+    }
 }
 
 /// Does `lp` (on outer face `b`) fit its region by `FEATURE_MARGIN` and keep clear of what is

@@ -51,7 +51,7 @@ mod feature_tests;
 mod features;
 mod glyph;
 mod holes;
-pub mod print;
+pub(crate) mod print;
 mod shell;
 mod stl;
 #[cfg(test)]
@@ -63,7 +63,8 @@ use glam::DVec3;
 use shell::open_faces;
 use std::collections::BTreeMap;
 
-pub use stl::{stl_bytes, stl_bytes_titled, welded_f32, write_stl};
+pub use stl::stl_bytes_titled;
+pub(crate) use stl::{stl_bytes, welded_f32};
 
 /// A hinge edge of the unfolding and the rigid width `w_r` of its kerf pattern
 /// (4.4 mm for a full hinge, 1.7 mm for a half hinge).
@@ -139,10 +140,11 @@ pub enum Channel {
 
 /// A pocket as built.
 #[derive(Clone, Debug, PartialEq)]
-pub struct PlacedPocket {
+pub(crate) struct PlacedPocket {
     pub face: usize,
-    /// Its opening on the face (3D, a rectangle).
-    pub outline: [DVec3; 4],
+    /// Its opening on the face (3D, a convex loop: the rectangle around the pins, or less
+    /// where a shell's window had to be cut down to the inner face).
+    pub outline: Vec<DVec3>,
     /// Depth below the face of a blind pocket; None when it goes through.
     pub depth: Option<f64>,
     pub channel: Channel,
@@ -150,7 +152,7 @@ pub struct PlacedPocket {
 
 /// An engraved face number as built.
 #[derive(Clone, Debug, PartialEq)]
-pub struct PlacedLabel {
+pub(crate) struct PlacedLabel {
     pub face: usize,
     pub text: String,
     /// Digit height, mm.
@@ -164,8 +166,8 @@ pub struct PlacedLabel {
 pub struct Support {
     pub mesh: TriMesh,
     pub warnings: Vec<String>,
-    pub labels: Vec<PlacedLabel>,
-    pub pockets: Vec<PlacedPocket>,
+    pub(crate) labels: Vec<PlacedLabel>,
+    pub(crate) pockets: Vec<PlacedPocket>,
 }
 
 /// A plain indexed triangle mesh (the support solid), counter-clockwise seen from outside.
@@ -227,13 +229,13 @@ pub enum SupportError {
 
 /// Distance `d_θ` of the chamfer boundary lines from the edge, for rigid width `w_r` and bend
 /// angle `α` (`θ = π − α`).
-pub fn chamfer_distance(rigid_width: f64, bend_angle: f64) -> f64 {
+pub(crate) fn chamfer_distance(rigid_width: f64, bend_angle: f64) -> f64 {
     let theta = std::f64::consts::PI - bend_angle;
     rigid_width / (2.0 * (theta / 2.0).sin())
 }
 
 /// Depth `h = d_θ·cos(θ/2)` of the chamfer plane below the original edge.
-pub fn chamfer_depth(rigid_width: f64, bend_angle: f64) -> f64 {
+pub(crate) fn chamfer_depth(rigid_width: f64, bend_angle: f64) -> f64 {
     let theta = std::f64::consts::PI - bend_angle;
     chamfer_distance(rigid_width, bend_angle) * (theta / 2.0).cos()
 }
@@ -261,7 +263,7 @@ pub fn build_support(
 }
 
 /// The support solid with its assembly features and what was built.
-pub fn build_assembly_support(
+pub(crate) fn build_assembly_support(
     mesh: &Mesh,
     hinges: &[SupportHinge],
     opts: &SupportOptions,
@@ -296,10 +298,42 @@ struct Chamfers {
     plane_h: Vec<f64>,
 }
 
+/// The support, and when its assembly features (engraved numbers, connector pockets and
+/// channels) cannot be cut into it, the support without them and a warning: they are
+/// conveniences, and a support that fits the board is worth more than a failed run. The
+/// plain support's own errors stay errors.
+fn build(
+    mesh: &Mesh,
+    hinges: &[SupportHinge],
+    opts: &SupportOptions,
+) -> Result<Built, SupportError> {
+    let featured = !opts.labels.is_empty() || !opts.pockets.is_empty();
+    match build_once(mesh, hinges, opts) {
+        Err(e @ (SupportError::Feature { .. } | SupportError::NotManifold(_))) if featured => {
+            let plain = SupportOptions {
+                labels: Vec::new(),
+                pockets: Vec::new(),
+                ..opts.clone()
+            };
+            let mut b = build_once(mesh, hinges, &plain)?;
+            b.warnings.insert(
+                0,
+                format!(
+                    "the support's engraved face numbers and connector pockets could not be cut \
+                     ({e}); it is written without them: mark the faces and make room under the \
+                     connectors' pins by hand"
+                ),
+            );
+            Ok(b)
+        }
+        r => r,
+    }
+}
+
 /// The steps of the construction in the module documentation. `mesh` comes from
 /// `mesh::validate` (the only way the pipeline makes one), so its topology is not checked again
 /// here; the result is checked to be a closed 2-manifold.
-fn build(
+fn build_once(
     mesh: &Mesh,
     hinges: &[SupportHinge],
     opts: &SupportOptions,

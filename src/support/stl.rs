@@ -1,12 +1,9 @@
 //! The binary STL writer of the support solid.
 
 use super::TriMesh;
-use std::path::Path;
-
-use crate::output::OutputError;
 
 /// Binary STL bytes (80-byte header naming the board, little-endian f32 facets).
-pub fn stl_bytes(m: &TriMesh, name: &str) -> Result<Vec<u8>, String> {
+pub(crate) fn stl_bytes(m: &TriMesh, name: &str) -> Result<Vec<u8>, String> {
     stl_bytes_titled(m, &format!("pcbend support {name}"))
 }
 
@@ -42,7 +39,7 @@ pub fn stl_bytes_titled(m: &TriMesh, title: &str) -> Result<Vec<u8>, String> {
 
 /// The mesh as an STL file holds it: coordinates rounded to f32, vertices that became equal
 /// merged. Checking this (not the f64 mesh) proves the written file closed.
-pub fn welded_f32(m: &TriMesh) -> TriMesh {
+pub(crate) fn welded_f32(m: &TriMesh) -> TriMesh {
     let mut index = std::collections::BTreeMap::new();
     let mut out = TriMesh::default();
     let remap: Vec<usize> = m
@@ -62,15 +59,4 @@ pub fn welded_f32(m: &TriMesh) -> TriMesh {
         .collect();
     out.triangles = m.triangles.iter().map(|t| t.map(|i| remap[i])).collect();
     out
-}
-
-/// Writes the support as binary STL through the one atomic writer.
-pub fn write_stl(path: &Path, m: &TriMesh, name: &str) -> Result<(), OutputError> {
-    let data = stl_bytes(m, name).map_err(|msg| {
-        OutputError::io(
-            path,
-            std::io::Error::new(std::io::ErrorKind::InvalidInput, msg),
-        )
-    })?;
-    crate::output::write_one(path, data)
 }

@@ -608,28 +608,35 @@ fn shared_meshes() {
     }
 }
 
+/// The STL bytes hold every triangle: the 84-byte header and count, 50 bytes a facet, and
+/// each facet's corners are the mesh's (rounded to f32). Writing them to disk is
+/// `output`'s atomic write, tested there.
 #[test]
-fn stl_roundtrip() {
+fn stl_bytes_hold_every_triangle() {
     let m = icosahedron(35.0);
     let b = run(&m, &all_hinges(&m, 1.7));
-    let dir = std::env::temp_dir().join(format!("pcbend-support-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("support.stl");
-    write_stl(&path, &b.out, "test").unwrap();
-    let bytes = std::fs::read(&path).unwrap();
+    let bytes = super::stl::stl_bytes(&b.out, "test").unwrap();
     let n = b.out.triangles.len();
     assert_eq!(bytes.len(), 84 + 50 * n);
     assert_eq!(
         u32::from_le_bytes(bytes[80..84].try_into().unwrap()) as usize,
         n
     );
-    // no temp file left behind
-    let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
-    assert_eq!(left.len(), 1);
-    // failure (the folder would have to be a file that exists) leaves nothing behind
-    assert!(write_stl(&path.join("x.stl"), &b.out, "x").is_err());
-    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
-    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(bytes.starts_with(b"pcbend support test"));
+    let f32_at = |o: usize| f32::from_le_bytes(bytes[o..o + 4].try_into().unwrap());
+    for (k, t) in b.out.triangles.iter().enumerate() {
+        for (c, &v) in t.iter().enumerate() {
+            let o = 84 + 50 * k + 12 * (c + 1);
+            let p = b.out.vertices[v];
+            assert_eq!(
+                [f32_at(o), f32_at(o + 4), f32_at(o + 8)],
+                [p.x as f32, p.y as f32, p.z as f32]
+            );
+        }
+    }
+    let mut bad = b.out.clone();
+    bad.triangles.push([0, 1, bad.vertices.len()]);
+    assert!(super::stl::stl_bytes(&bad, "x").is_err());
 }
 
 /// The checker on a tetrahedron: closed and outward passes; a missing triangle is a hole, a

@@ -57,7 +57,7 @@ impl std::str::FromStr for MaxBoard {
 
 /// A rotation that makes a point set fit, and the size it then has.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Fit {
+pub(crate) struct Fit {
     /// Radians, counter-clockwise: rotate the patch by this to fit axis-aligned.
     pub angle: f64,
     /// Width and height of the rotated bounding box, mm.
@@ -96,8 +96,8 @@ fn candidates(hull: &[DVec2]) -> Vec<f64> {
 
 /// The best rotation putting `points` inside `max` (smallest bounding-box area, then the
 /// smallest angle), or None when no rotation fits. Without a limit the patch stays as laid
-/// out ([`fit_any`]).
-pub fn fit(points: &[DVec2], max: MaxBoard) -> Option<Fit> {
+/// out.
+pub(crate) fn fit(points: &[DVec2], max: MaxBoard) -> Option<Fit> {
     let hull = convex_hull(points.to_vec());
     let eps = 1e-9;
     let mut best: Option<Fit> = None;
@@ -114,15 +114,6 @@ pub fn fit(points: &[DVec2], max: MaxBoard) -> Option<Fit> {
         }
     }
     best
-}
-
-/// The unrotated size of `points`, for patches without a limit.
-pub fn fit_any(points: &[DVec2]) -> Fit {
-    let bb = Aabb::of(points);
-    Fit {
-        angle: 0.0,
-        size: bb.max - bb.min,
-    }
 }
 
 #[cfg(test)]

@@ -38,7 +38,7 @@ impl Rigid2 {
 }
 
 /// Each face in its own frame: vertex 0 at the origin, vertex 1 on +x, vertex 2 above.
-pub fn local_triangle(mesh: &Mesh, f: usize) -> [DVec2; 3] {
+pub(crate) fn local_triangle(mesh: &Mesh, f: usize) -> [DVec2; 3] {
     let [a, b, c] = mesh.face_points(f);
     let x = (b - a).normalize();
     let n = (b - a).cross(c - a).normalize();
@@ -56,7 +56,7 @@ pub enum Role {
 }
 
 /// Per-edge decisions shared by all components.
-pub struct EdgeState<'a> {
+pub(crate) struct EdgeState<'a> {
     pub mesh: &'a Mesh,
     pub spec: &'a HingeSpec,
     pub in_tree: &'a [bool],
@@ -70,7 +70,7 @@ pub struct EdgeState<'a> {
 }
 
 impl EdgeState<'_> {
-    pub fn offset(&self, e: usize, kind: Option<HingeKind>) -> f64 {
+    pub(crate) fn offset(&self, e: usize, kind: Option<HingeKind>) -> f64 {
         match kind {
             Some(k) => self.spec.offset(k, self.mesh.bend_angle(e)),
             None => self.cut_pullback(e) + self.extra[e],
@@ -79,7 +79,7 @@ impl EdgeState<'_> {
 
     /// Pull-back of a cut or boundary edge before the shrink fix: the fab margin, or more
     /// where the board's thickness needs it.
-    pub fn cut_pullback(&self, e: usize) -> f64 {
+    pub(crate) fn cut_pullback(&self, e: usize) -> f64 {
         self.fab_margin.max(thickness_pullback(
             self.mesh,
             e,
@@ -98,7 +98,7 @@ impl EdgeState<'_> {
 /// t ≤ m·tan(φ/2), i.e. m ≥ t·cot(φ/2) = t·tan(β/2). Each routed edge may come out `tol`
 /// further (the fab's outline tolerance), so that is added. Convex and boundary edges: 0 (the
 /// slabs open away from each other).
-pub fn thickness_pullback(mesh: &Mesh, e: usize, t: f64, tol: f64) -> f64 {
+pub(crate) fn thickness_pullback(mesh: &Mesh, e: usize, t: f64, tol: f64) -> f64 {
     if mesh.edges[e].faces.1.is_none() || mesh.is_convex(e) {
         return 0.0;
     }
@@ -112,14 +112,19 @@ pub fn thickness_pullback(mesh: &Mesh, e: usize, t: f64, tol: f64) -> f64 {
 }
 
 /// Offsets of the three edges of face `f`.
-pub fn face_offsets(st: &EdgeState, kinds: &[Option<HingeKind>], f: usize) -> [f64; 3] {
+pub(crate) fn face_offsets(st: &EdgeState, kinds: &[Option<HingeKind>], f: usize) -> [f64; 3] {
     let fe = st.mesh.face_edges[f];
     [0, 1, 2].map(|k| st.offset(fe[k], kinds[fe[k]]))
 }
 
 /// Interval of the trimmed edge `e` of face `f`, measured along the mesh edge from its
 /// vertex `v[0]` (None when the trim swallows the face).
-pub fn trimmed_interval(mesh: &Mesh, f: usize, e: usize, trimmed_local: &[DVec2; 3]) -> (f64, f64) {
+pub(crate) fn trimmed_interval(
+    mesh: &Mesh,
+    f: usize,
+    e: usize,
+    trimmed_local: &[DVec2; 3],
+) -> (f64, f64) {
     let loc = local_triangle(mesh, f);
     let k = mesh.local_edge(f, e);
     let v0 = mesh.edges[e].v[0];
@@ -135,7 +140,7 @@ pub fn trimmed_interval(mesh: &Mesh, f: usize, e: usize, trimmed_local: &[DVec2;
 }
 
 /// Result of the hinge-type / trim computation for a set of tree edges.
-pub struct Trims {
+pub(crate) struct Trims {
     pub kinds: Vec<Option<HingeKind>>,
     /// Per face, trimmed triangle in its local frame (None: too small).
     pub trimmed_local: Vec<Option<[DVec2; 3]>>,
@@ -147,7 +152,7 @@ pub struct Trims {
 /// Picks hinge types (paper §3.3 "adding half hinges": half when the bend is below 40 % of
 /// the full hinge's safe angle at the all-full length) and computes every trim. The choice
 /// only depends on the two faces of each edge, not on where they land on the sheet.
-pub fn trims(st: &EdgeState, faces: &[usize]) -> Trims {
+pub(crate) fn trims(st: &EdgeState, faces: &[usize]) -> Trims {
     let mesh = st.mesh;
     let mut kinds: Vec<Option<HingeKind>> = (0..mesh.edges.len())
         .map(|e| st.in_tree[e].then_some(HingeKind::Full))
@@ -258,7 +263,7 @@ impl PlacedHinge {
 }
 
 /// A component laid flat.
-pub struct Component {
+pub(crate) struct Component {
     pub root: usize,
     /// Faces in DFS order from the root (children visited in the face's CCW edge order).
     pub faces: Vec<PlacedFace>,
@@ -266,7 +271,7 @@ pub struct Component {
 }
 
 #[derive(Debug, Clone)]
-pub enum LayoutProblem {
+pub(crate) enum LayoutProblem {
     /// The trims swallow this face.
     FaceTooSmall { face: usize },
     /// The trimmed edges of a hinge do not overlap enough for any hinge.
@@ -275,7 +280,7 @@ pub enum LayoutProblem {
 
 /// Places the component containing `root`. Children slide toward the parent by
 /// `δ_parent + δ_child − width` so the trimmed edges end up exactly one hinge width apart.
-pub fn place(st: &EdgeState, tr: &Trims, root: usize) -> Result<Component, LayoutProblem> {
+pub(crate) fn place(st: &EdgeState, tr: &Trims, root: usize) -> Result<Component, LayoutProblem> {
     let mesh = st.mesh;
     let spec = st.spec;
     let mut faces = Vec::new();

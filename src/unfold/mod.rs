@@ -2,8 +2,8 @@
 //! geometry → cut the most-shared tree edge of conflicting pairs (or shrink a cut edge a
 //! little) → re-merge patches across cut edges while the result stays clear.
 
-pub mod fit;
-pub mod layout;
+pub(crate) mod fit;
+pub(crate) mod layout;
 pub(crate) mod overlap;
 pub(crate) mod tree;
 
@@ -16,7 +16,7 @@ use crate::hinge::{HingeKind, HingeSpec, bend};
 use crate::mesh::Mesh;
 use crate::rules::DesignRules;
 pub use fit::MaxBoard;
-pub use layout::{PlacedFace, PlacedHinge, Role};
+pub(crate) use layout::{PlacedFace, PlacedHinge, Role};
 pub use tree::Heuristic;
 
 /// Options of the unfolding stage, checked by [`UnfoldOptions::validate`] before any geometry.
@@ -120,10 +120,10 @@ pub enum UnfoldError {
 /// standard maximum is 670 × 600 mm), so a larger mesh is almost surely in the wrong units.
 /// The bound also keeps the coordinates small enough for the fold-back proof's tolerance
 /// ([`crate::foldback::tolerance`]) to stay a millionth of a millimetre.
-pub const MAX_PANEL_MM: f64 = 2000.0;
+pub(crate) const MAX_PANEL_MM: f64 = 2000.0;
 
 /// The mesh's largest bounding-box extent, mm.
-pub fn mesh_size(mesh: &Mesh) -> f64 {
+pub(crate) fn mesh_size(mesh: &Mesh) -> f64 {
     let (lo, hi) = mesh.bbox();
     (hi - lo).max_element()
 }
@@ -611,13 +611,13 @@ impl Work<'_> {
 }
 
 /// Length a hinge needs: its bend limit and its cut pattern.
-pub fn needed_length(spec: &HingeSpec, kind: HingeKind, bend_rad: f64) -> f64 {
+pub(crate) fn needed_length(spec: &HingeSpec, kind: HingeKind, bend_rad: f64) -> f64 {
     bend::safe_length(bend_rad.to_degrees()).max(spec.min_length(kind))
 }
 
 /// Smallest uniform scale (rounded up to 0.01) at which every hinge of the forest is long
 /// enough and every trimmed face survives.
-pub fn required_scale(
+pub(crate) fn required_scale(
     mesh: &Mesh,
     in_tree: &[bool],
     opts: &UnfoldOptions,
@@ -661,7 +661,7 @@ pub fn required_scale(
 
 /// How many perturbed spanning trees the unfolder tries when the plain heuristic leaves
 /// more than one patch per connected piece of the mesh.
-pub const RESTARTS: u64 = 24;
+pub(crate) const RESTARTS: u64 = 24;
 
 /// Unfolds a validated mesh into clear, hinge-joined patches: the heuristic's own tree
 /// first, then (if that needs several patches) trees from slightly perturbed weights with

@@ -9,21 +9,21 @@ use crate::geom::{Aabb, convex_distance};
 use crate::hinge::HingeSpec;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Owner {
+pub(crate) enum Owner {
     Face(usize),
     /// A hinge: (mesh edge, parent face, child face).
     Hinge(usize, usize, usize),
 }
 
 #[derive(Clone, Debug)]
-pub struct SheetPiece {
+pub(crate) struct SheetPiece {
     pub owner: Owner,
     pub poly: Vec<DVec2>,
     pub aabb: Aabb,
 }
 
 /// The pieces of a laid-out component.
-pub fn pieces(c: &Component, spec: &HingeSpec) -> Vec<SheetPiece> {
+pub(crate) fn pieces(c: &Component, spec: &HingeSpec) -> Vec<SheetPiece> {
     let mut out = Vec::new();
     for f in &c.faces {
         let poly = f.trimmed.to_vec();
@@ -60,7 +60,7 @@ fn attached(a: Owner, b: Owner, hinged: &dyn Fn(usize, usize) -> bool) -> bool {
 
 /// Pairs of pieces closer than `gap` that no hinge joins, as `(i, j)` indices with `i < j`,
 /// sorted.
-pub fn conflicts(pcs: &[SheetPiece], gap: f64, c: &Component) -> Vec<(usize, usize)> {
+pub(crate) fn conflicts(pcs: &[SheetPiece], gap: f64, c: &Component) -> Vec<(usize, usize)> {
     let pairs: std::collections::HashSet<(usize, usize)> = c
         .hinges
         .iter()

@@ -14,7 +14,7 @@ pub enum Heuristic {
 }
 
 /// Weight per mesh edge (boundary edges get `f64::INFINITY`: never a hinge).
-pub fn weights(mesh: &Mesh, h: Heuristic) -> Vec<f64> {
+pub(crate) fn weights(mesh: &Mesh, h: Heuristic) -> Vec<f64> {
     let n = mesh.edges.len();
     let lens: Vec<f64> = (0..n).map(|e| mesh.edge_length(e)).collect();
     let (lmin, lmax) = (0..n)
@@ -44,7 +44,7 @@ pub fn weights(mesh: &Mesh, h: Heuristic) -> Vec<f64> {
 
 /// Kruskal: returns for every edge whether it is in the spanning forest. Ties break on edge
 /// index so the result is deterministic.
-pub fn spanning_forest(mesh: &Mesh, w: &[f64]) -> Vec<bool> {
+pub(crate) fn spanning_forest(mesh: &Mesh, w: &[f64]) -> Vec<bool> {
     let mut order: Vec<usize> = (0..mesh.edges.len())
         .filter(|&e| !mesh.is_boundary(e))
         .collect();
@@ -61,26 +61,26 @@ pub fn spanning_forest(mesh: &Mesh, w: &[f64]) -> Vec<bool> {
     in_tree
 }
 
-pub struct UnionFind {
+pub(crate) struct UnionFind {
     parent: Vec<usize>,
     rank: Vec<u8>,
 }
 
 impl UnionFind {
-    pub fn new(n: usize) -> Self {
+    pub(crate) fn new(n: usize) -> Self {
         UnionFind {
             parent: (0..n).collect(),
             rank: vec![0; n],
         }
     }
-    pub fn find(&mut self, mut x: usize) -> usize {
+    pub(crate) fn find(&mut self, mut x: usize) -> usize {
         while self.parent[x] != x {
             self.parent[x] = self.parent[self.parent[x]];
             x = self.parent[x];
         }
         x
     }
-    pub fn union(&mut self, a: usize, b: usize) -> bool {
+    pub(crate) fn union(&mut self, a: usize, b: usize) -> bool {
         let (ra, rb) = (self.find(a), self.find(b));
         if ra == rb {
             return false;

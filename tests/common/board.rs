@@ -64,7 +64,7 @@ pub fn read_board(p: &std::path::Path) -> Parsed {
 /// source: an LED's `pinout` (its pin functions as its datasheet and KiCad's library give
 /// them, not the pad roles the generator used), the connector's pad roles.
 pub fn roles(footprint: &str) -> (String, String, String, String) {
-    use pcbend::circuit::module::{PinFunction, builtin};
+    use pcbend::testing::circuit::module::{PinFunction, builtin};
     let name = footprint.rsplit(':').next().unwrap();
     for m in ["small", "big", "connector"] {
         for p in builtin(m).unwrap().parts {
@@ -191,7 +191,7 @@ pub fn follow_chain(b: &Parsed) -> usize {
 
 /// `kicad-cli` as the tests run it (a HOME for its settings).
 pub fn kicad_cli() -> Command {
-    let mut c = Command::new(pcbend::kicad::cli::find().unwrap());
+    let mut c = Command::new(pcbend::testing::kicad::find().unwrap());
     if std::env::var_os("HOME").is_none() {
         c.env("HOME", std::env::temp_dir());
     }
@@ -199,7 +199,7 @@ pub fn kicad_cli() -> Command {
 }
 
 /// Plain `kicad-cli pcb drc --severity-all --format json` on the file.
-pub fn drc(board: &Path) -> pcbend::kicad::cli::DrcSummary {
+pub fn drc(board: &Path) -> pcbend::DrcSummary {
     let report = board.with_extension("drc.json");
     let out = kicad_cli()
         .args(["pcb", "drc", "--severity-all", "--format", "json", "-o"])
@@ -214,5 +214,5 @@ pub fn drc(board: &Path) -> pcbend::kicad::cli::DrcSummary {
             String::from_utf8_lossy(&out.stderr)
         )
     });
-    pcbend::kicad::cli::parse_report(&text).unwrap()
+    pcbend::testing::kicad::parse_report(&text).unwrap()
 }

@@ -67,7 +67,7 @@ pub fn paper_mesh(name: &str) -> Option<PathBuf> {
 /// True when `kicad-cli` can run. When it cannot: on CI (`CI=true`) this fails the test;
 /// elsewhere it prints a loud SKIPPED line and the caller returns.
 pub fn kicad_available(test: &str) -> bool {
-    if pcbend::kicad::cli::find().is_some() {
+    if pcbend::testing::kicad::find().is_some() {
         return true;
     }
     if on_ci() {
@@ -129,11 +129,11 @@ pub mod meshgen;
 pub mod sx;
 
 /// Binary STL reader for the test (welds exact duplicates).
-pub fn read_stl(p: &std::path::Path) -> pcbend::support::TriMesh {
+pub fn read_stl(p: &std::path::Path) -> pcbend::TriMesh {
     let b = read(p);
     let n = u32::from_le_bytes(b[80..84].try_into().unwrap()) as usize;
     assert_eq!(b.len(), 84 + 50 * n, "binary STL size");
-    let mut m = pcbend::support::TriMesh::default();
+    let mut m = pcbend::TriMesh::default();
     let mut idx = std::collections::HashMap::new();
     for t in 0..n {
         let base = 84 + 50 * t + 12;
