@@ -148,9 +148,15 @@ fn light() {
 /// through it before any other work. Closed meshes from 20 to 20,480 faces, and the paper's
 /// dome when the shared meshes are there.
 fn validator() {
-    use pcbend::testing::{icosahedron, icosphere, mesh::first_crossing, torus};
-    println!("self-intersection check (sweep and prune + rayon), best of 5");
-    println!("{:<34} {:>7} {:>9}", "mesh", "faces", "ms");
+    use pcbend::testing::mesh::{closest_facing, first_crossing};
+    use pcbend::testing::{icosahedron, icosphere, torus};
+    println!(
+        "mesh checks (sweep and prune + rayon), best of 5: self-intersection, proximity (3 mm)"
+    );
+    println!(
+        "{:<34} {:>7} {:>9} {:>9}",
+        "mesh", "faces", "cross ms", "near ms"
+    );
     let mut cases = vec![
         ("icosahedron".to_string(), icosahedron(35.0)),
         (
@@ -170,14 +176,18 @@ fn validator() {
         }
     }
     for (name, m) in &cases {
-        let mut best = f64::INFINITY;
+        let (mut cross, mut near) = (f64::INFINITY, f64::INFINITY);
         for _ in 0..5 {
             let t = Instant::now();
             let c = first_crossing(&m.vertices, &m.faces);
-            best = best.min(ms(t));
+            cross = cross.min(ms(t));
             assert!(c.is_none(), "{name} crosses itself: {c:?}");
+            let t = Instant::now();
+            let n = closest_facing(m, 3.0);
+            near = near.min(ms(t));
+            assert!(n.is_none(), "{name}: faces too close: {n:?}");
         }
-        println!("{name:<34} {:>7} {best:>9.3}", m.faces.len());
+        println!("{name:<34} {:>7} {cross:>9.3} {near:>9.3}", m.faces.len());
     }
 }
 

@@ -93,6 +93,7 @@ impl Error {
                 | MeshError::UnknownFormat { .. }
                 | MeshError::Parse { .. } => exit::INPUT,
                 MeshError::BadScale { .. } => exit::USAGE,
+                MeshError::FacesTooClose { .. } => exit::INCOMPATIBLE,
                 _ => exit::MESH,
             },
             Error::Unfold(u) => match u {

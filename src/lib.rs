@@ -104,7 +104,7 @@ pub mod testing {
         pub use crate::hinge::HingeKind;
     }
     pub mod mesh {
-        pub use crate::mesh::{Crossing, first_crossing};
+        pub use crate::mesh::{Crossing, Near, closest_facing, first_crossing};
     }
     pub mod kicad {
         pub use crate::kicad::cli::{find, parse_report};

@@ -337,3 +337,49 @@ fn a_stale_led_map_is_removed_only_after_a_good_write() {
         "stale map kept"
     );
 }
+
+/// Two example icosahedra side by side, 1 mm apart at their nearest edges: the faces there
+/// look at each other with no room for two 0.6 mm boards (1.2 mm), still less with the
+/// parts on them. Exit 5 naming both faces and the scale that makes room, before anything
+/// is written; at that scale the outline-only board is built.
+#[test]
+fn faces_too_close_to_fold_say_how_far_to_scale() {
+    let text =
+        std::fs::read_to_string(common::root().join("examples/icosahedron-35mm.off")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let first = lines.iter().position(|l| l.starts_with("12 20")).unwrap() + 1;
+    let v: Vec<Vec<f64>> = (lines[first..first + 12].iter())
+        .map(|l| l.split_whitespace().map(|t| t.parse().unwrap()).collect())
+        .collect();
+    let r = v.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max);
+    let mut off = String::from("OFF\n24 40 0\n");
+    for dx in [0.0, 2.0 * r + 1.0] {
+        for p in &v {
+            off += &format!("{} {} {}\n", p[0] + dx, p[1], p[2]);
+        }
+    }
+    for k in [0, 12] {
+        for l in &lines[first + 12..first + 32] {
+            let t: Vec<usize> = l.split_whitespace().map(|t| t.parse().unwrap()).collect();
+            off += &format!("3 {} {} {}\n", t[1] + k, t[2] + k, t[3] + k);
+        }
+    }
+    let dir = common::scratch("too-close");
+    let mesh = dir.join("two-icosahedra.off");
+    std::fs::write(&mesh, off).unwrap();
+    let board = dir.join("b.kicad_pcb");
+    let (m, b) = (mesh.to_str().unwrap(), board.to_str().unwrap());
+    expect_failure(&[m, "-o", b, "--outline-only"], 5, "1.00 mm apart");
+    expect_failure(
+        &[m, "-o", b, "--outline-only"],
+        5,
+        "scale the mesh by at least 1.20",
+    );
+    // with the LED modules' parts (the small module's tallest part) more room is needed
+    expect_failure(&[m, "-o", b], 5, "need 3.00 mm");
+    assert!(!board.exists());
+    common::run_ok(
+        &[m, "-o", b, "--outline-only", "--scale", "1.21", "-q"],
+        "scaled apart",
+    );
+}

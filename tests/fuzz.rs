@@ -215,40 +215,10 @@ fn s(p: &Path) -> String {
     p.to_string_lossy().into_owned()
 }
 
-/// The icosahedron as OBJ text and as binary and ASCII STL, from the example OFF.
-fn icosahedron_as(off: &str) -> (String, Vec<u8>, String) {
-    let mut it = off
-        .lines()
-        .filter(|l| !l.starts_with('#') && !l.trim().is_empty());
-    it.next(); // OFF
-    let counts: Vec<usize> = it
-        .next()
-        .unwrap()
-        .split_whitespace()
-        .map(|t| t.parse().unwrap())
-        .collect();
-    let v: Vec<[f64; 3]> = (0..counts[0])
-        .map(|_| {
-            let c: Vec<f64> = it
-                .next()
-                .unwrap()
-                .split_whitespace()
-                .map(|t| t.parse().unwrap())
-                .collect();
-            [c[0], c[1], c[2]]
-        })
-        .collect();
-    let f: Vec<[usize; 3]> = (0..counts[1])
-        .map(|_| {
-            let c: Vec<usize> = it
-                .next()
-                .unwrap()
-                .split_whitespace()
-                .map(|t| t.parse().unwrap())
-                .collect();
-            [c[1], c[2], c[3]]
-        })
-        .collect();
+/// The example's icosahedron (35 mm edges) as OBJ text and as binary and ASCII STL.
+fn icosahedron_as() -> (String, Vec<u8>, String) {
+    let (vertices, f) = pcbend::testing::icosahedron_table(35.0);
+    let v: Vec<[f64; 3]> = vertices.iter().map(|p| p.to_array()).collect();
     let mut obj = String::from("# icosahedron\n");
     for p in &v {
         obj += &format!("v {} {} {}\n", p[0], p[1], p[2]);
@@ -257,7 +227,7 @@ fn icosahedron_as(off: &str) -> (String, Vec<u8>, String) {
         obj += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
     }
     let mesh = pcbend::TriMesh {
-        vertices: v.iter().map(|p| glam::DVec3::from_array(*p)).collect(),
+        vertices,
         triangles: f.clone(),
     };
     let stl = pcbend::testing::support::stl_bytes_titled(&mesh, "icosahedron").unwrap();
@@ -276,7 +246,7 @@ fn icosahedron_as(off: &str) -> (String, Vec<u8>, String) {
 fn kinds(work: &Path) -> Vec<Kind> {
     let root = common::root();
     let off = std::fs::read_to_string(root.join("examples/icosahedron-35mm.off")).unwrap();
-    let (obj, stl, ascii) = icosahedron_as(&off);
+    let (obj, stl, ascii) = icosahedron_as();
     // a good map and assembly to mutate, and a shader to run on them
     let good = work.join("good");
     std::fs::create_dir_all(&good).unwrap();

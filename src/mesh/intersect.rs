@@ -4,7 +4,8 @@
 //! lines) would only be found much later, by the folded-slab proof, as if it were a bug.
 //!
 //! Broad phase: sweep and prune over the faces' bounding boxes along x (grown by the
-//! tolerance), so the work is the number of nearby pairs, not all pairs. Narrow phase: every
+//! tolerance, [`nearby_pairs`], shared with the proximity check), so the work is the number
+//! of nearby pairs, not all pairs. Narrow phase: every
 //! edge of each face against the other face (a crossing of two triangles always has an end
 //! on an edge of one of them), with the coplanar case clipped in the plane; hits at a shared
 //! vertex or along a shared edge do not count. Faces are processed in parallel; the pair
@@ -34,46 +35,54 @@ const NEAR_VERTEX: f64 = 1e-3;
 /// shared elements, or `None` for an embedded surface.
 pub fn first_crossing(vertices: &[DVec3], faces: &[[usize; 3]]) -> Option<Crossing> {
     let tris: Vec<[DVec3; 3]> = faces.iter().map(|f| f.map(|i| vertices[i])).collect();
+    let eps = TOL * diagonal(&tris).max(f64::MIN_POSITIVE);
+    nearby_pairs(&tris, eps)
+        .into_par_iter()
+        .filter_map(|(a, b)| {
+            pair_crossing(faces[a], tris[a], faces[b], tris[b], eps).map(|at| Crossing { a, b, at })
+        })
+        .min_by(|x, y| (x.a, x.b).cmp(&(y.a, y.b)))
+}
+
+/// The diagonal of the triangles' bounding box.
+pub(crate) fn diagonal(tris: &[[DVec3; 3]]) -> f64 {
     let (lo, hi) = tris.iter().flatten().fold(
         (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
         |(lo, hi), &p| (lo.min(p), hi.max(p)),
     );
-    let eps = TOL * (hi - lo).length().max(f64::MIN_POSITIVE);
+    (hi - lo).length()
+}
+
+/// Every pair `(a, b)`, `a < b`, of triangles whose bounding boxes, each grown by `grow`,
+/// overlap: sweep and prune along x, so the work is the number of nearby pairs, not all
+/// pairs. Sorted, so what is made of them does not depend on the thread count.
+pub(crate) fn nearby_pairs(tris: &[[DVec3; 3]], grow: f64) -> Vec<(usize, usize)> {
     let boxes: Vec<(DVec3, DVec3)> = tris
         .iter()
         .map(|t| {
-            let lo = t[0].min(t[1]).min(t[2]) - DVec3::splat(eps);
-            let hi = t[0].max(t[1]).max(t[2]) + DVec3::splat(eps);
+            let lo = t[0].min(t[1]).min(t[2]) - DVec3::splat(grow);
+            let hi = t[0].max(t[1]).max(t[2]) + DVec3::splat(grow);
             (lo, hi)
         })
         .collect();
-    let mut order: Vec<usize> = (0..faces.len()).collect();
+    let mut order: Vec<usize> = (0..tris.len()).collect();
     order.sort_by(|&i, &j| boxes[i].0.x.total_cmp(&boxes[j].0.x).then(i.cmp(&j)));
-    (0..order.len())
+    let mut pairs: Vec<(usize, usize)> = (0..order.len())
         .into_par_iter()
-        .filter_map(|k| {
+        .flat_map_iter(|k| {
             let i = order[k];
-            let mut best: Option<Crossing> = None;
-            for &j in &order[k + 1..] {
-                if boxes[j].0.x > boxes[i].1.x {
-                    break;
-                }
-                let (a, b) = (i.min(j), i.max(j));
-                if best.is_some_and(|c| (c.a, c.b) <= (a, b)) {
-                    continue;
-                }
-                let overlap =
-                    boxes[i].0.cmple(boxes[j].1).all() && boxes[j].0.cmple(boxes[i].1).all();
-                if !overlap {
-                    continue;
-                }
-                if let Some(at) = pair_crossing(faces[a], tris[a], faces[b], tris[b], eps) {
-                    best = Some(Crossing { a, b, at });
-                }
-            }
-            best
+            let boxes = &boxes;
+            order[k + 1..]
+                .iter()
+                .take_while(move |&&j| boxes[j].0.x <= boxes[i].1.x)
+                .filter(move |&&j| {
+                    boxes[i].0.cmple(boxes[j].1).all() && boxes[j].0.cmple(boxes[i].1).all()
+                })
+                .map(move |&j| (i.min(j), i.max(j)))
         })
-        .min_by(|x, y| (x.a, x.b).cmp(&(y.a, y.b)))
+        .collect();
+    pairs.sort_unstable();
+    pairs
 }
 
 /// Where faces `fa` and `fb` (vertex indices, with their points `ta`, `tb`) meet away from
@@ -85,12 +94,9 @@ fn pair_crossing(
     tb: [DVec3; 3],
     eps: f64,
 ) -> Option<DVec3> {
-    let shared: Vec<DVec3> = (0..3)
-        .filter(|&i| fb.contains(&fa[i]))
-        .map(|i| ta[i])
-        .collect();
+    let shared = shared_points(fa, ta, fb);
     if shared.len() == 2 {
-        return folded_onto(fa, ta, fb, tb, eps);
+        return folded_onto(fa, ta, fb, tb, &shared, eps);
     }
     // Faces that share a vertex meet in a segment from it. Count it only when it runs
     // farther than a thousandth of the smaller face (`NEAR_VERTEX`): two faces whose edges
@@ -117,6 +123,14 @@ fn pair_crossing(
     None
 }
 
+/// The points of face `fa` (vertex indices, points `ta`) that face `fb` has too.
+fn shared_points(fa: [usize; 3], ta: [DVec3; 3], fb: [usize; 3]) -> Vec<DVec3> {
+    (0..3)
+        .filter(|&i| fb.contains(&fa[i]))
+        .map(|i| ta[i])
+        .collect()
+}
+
 /// Two faces sharing an edge meet elsewhere only when one is folded flat onto the other:
 /// its third vertex in the other's plane, on the same side of the shared edge.
 fn folded_onto(
@@ -124,16 +138,13 @@ fn folded_onto(
     ta: [DVec3; 3],
     fb: [usize; 3],
     tb: [DVec3; 3],
+    shared: &[DVec3],
     eps: f64,
 ) -> Option<DVec3> {
     let apex = |f: [usize; 3], t: [DVec3; 3], other: [usize; 3]| {
         (0..3).find(|&i| !other.contains(&f[i])).map(|i| t[i])
     };
     let (a, b) = (apex(fa, ta, fb)?, apex(fb, tb, fa)?);
-    let shared: Vec<DVec3> = (0..3)
-        .filter(|&i| fb.contains(&fa[i]))
-        .map(|i| ta[i])
-        .collect();
     let (u, v) = (shared[0], shared[1]);
     let n = (ta[1] - ta[0]).cross(ta[2] - ta[0]).normalize_or_zero();
     if (b - u).dot(n).abs() > eps {

@@ -107,7 +107,9 @@ impl Mesh {
 }
 
 mod intersect;
+mod proximity;
 pub use intersect::{Crossing, first_crossing};
+pub use proximity::{Near, closest_facing};
 
 pub mod load;
 pub(crate) mod validate;

@@ -90,6 +90,16 @@ pub enum MeshError {
         at: DVec3,
     },
     #[error(
+        "faces {a} and {b} (0-based) face each other {gap:.2} mm apart, but their folded boards and the parts on them need {need:.2} mm: scale the mesh by at least {:.2} (--scale) or move the faces apart",
+        need / gap.max(1e-9)
+    )]
+    FacesTooClose {
+        a: usize,
+        b: usize,
+        gap: f64,
+        need: f64,
+    },
+    #[error(
         "scale {scale} is invalid; --scale must be a positive finite number (mm per input unit)"
     )]
     BadScale { scale: f64 },

@@ -159,6 +159,18 @@ pub fn load_module(name: &str) -> Result<Module, Error> {
     })
 }
 
+/// How far the tallest part of the run's LED module rises above the board, mm (0 for an
+/// outline-only board, or parts without a height).
+pub(crate) fn parts_height(cfg: &Config) -> Result<f64, Error> {
+    if cfg.outline_only {
+        return Ok(0.0);
+    }
+    let m = load_module(&cfg.module)?;
+    Ok((m.parts.iter())
+        .filter_map(|p| p.height.as_ref().map(|h| h.mm))
+        .fold(0.0, f64::max))
+}
+
 /// The built-in connector module (one per patch, `J1`, `J2`, …).
 pub(crate) fn connector_module() -> Result<Module, Error> {
     module::builtin("connector")

@@ -53,6 +53,7 @@ pub fn design(mesh: Mesh, name: &str, cfg: &Config) -> Result<Design, Error> {
             Err(e) => return Err(e.into()),
         }
     };
+    room_between_faces(&mesh, cfg)?;
     let (fold, slabs) = prove(&mesh, &sheet, &cfg.unfold, &cfg.rules)?;
     let board = crate::outline::build_board(&mesh, &sheet, name, &cfg.unfold.hinge);
     Ok(Design {
@@ -67,6 +68,19 @@ pub fn design(mesh: Mesh, name: &str, cfg: &Config) -> Result<Design, Error> {
         patch_boards: Vec::new(),
         panel: None,
     })
+}
+
+/// Faces that look at each other across a gap must leave room for both boards and the parts
+/// on them (`mesh::proximity`); checked on the mesh as it will be built (after any
+/// auto-scaling), before the proofs, which only look at faces sharing a vertex.
+fn room_between_faces(mesh: &Mesh, cfg: &Config) -> Result<(), Error> {
+    let need = 2.0 * (cfg.rules.board_thickness + super::config::parts_height(cfg)?);
+    match mesh::closest_facing(mesh, need) {
+        Some(mesh::Near { a, b, gap }) => {
+            Err(mesh::MeshError::FacesTooClose { a, b, gap, need }.into())
+        }
+        None => Ok(()),
+    }
 }
 
 /// The fold-back proof and the folded-slab check, with a tolerance relative to the model.
