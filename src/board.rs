@@ -8,6 +8,8 @@ use glam::DVec2;
 
 use crate::path::ArcPath;
 
+pub(crate) mod connect;
+
 /// Free text on a user layer (board name, run facts): informational, never fabricated.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Note {

@@ -47,6 +47,22 @@ pub struct Seconds {
     pub write: f64,
     pub drc: f64,
     pub fab: f64,
+    /// The connectivity check of every board built.
+    pub connectivity: f64,
+}
+
+/// The connectivity check of every board built (the combined board, each patch board, the
+/// panel): every net of each in one piece of copper, fills included, counted as KiCad
+/// counts it. A board that fails stops the run (exit 1) before anything is written, so a
+/// report only ever holds a passed check.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct ConnectivityReport {
+    /// Boards checked.
+    pub boards: usize,
+    /// Nets with two or more items, summed over the boards.
+    pub nets: usize,
+    /// Pads, vias, track segments and fill polygons, summed over the boards.
+    pub items: usize,
 }
 
 /// One connector pocket of the support and where its cable goes.
@@ -97,6 +113,8 @@ pub struct Report {
     pub slabs: Option<crate::slabs::SlabReport>,
     pub outputs: Vec<String>,
     pub drc: Option<DrcSummary>,
+    /// Our own connectivity check of the boards built (see [`ConnectivityReport`]).
+    pub connectivity: Option<ConnectivityReport>,
     /// One board per patch when there are several (`NAME-pK.kicad_pcb`), in chain order.
     pub patch_boards: Vec<PatchBoardReport>,
     /// The cables that make the patches' chains one: `J1 DOUT -> J2 DIN`, …
@@ -221,9 +239,21 @@ impl Report {
                 d.print_minutes
             );
         }
-        if let Some(d) = &self.drc {
+        if let Some(c) = &self.connectivity {
             s += &format!(
-                "\n  DRC: {} violations, {} unconnected ({:.1} s)",
+                "\n  connectivity: every net in one piece ({} nets on {} board{})",
+                c.nets,
+                c.boards,
+                if c.boards == 1 { "" } else { "s" }
+            );
+        }
+        if let Some(d) = &self.drc {
+            let over = match d.boards.len() {
+                1 => String::new(),
+                n => format!(" over {n} boards"),
+            };
+            s += &format!(
+                "\n  DRC: {} violations, {} unconnected{over} ({:.1} s)",
                 d.violations, d.unconnected, d.seconds
             );
         }

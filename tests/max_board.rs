@@ -58,6 +58,13 @@ fn check(mesh: &str, max: (f64, f64), test: &str) {
         common::skip_no_mesh(test, mesh);
         return;
     };
+    check_mesh(&p, mesh, max, &[], test);
+}
+
+/// [`check`] on any mesh file, with more flags (`--heuristic`, …). Every board is also
+/// checked by pcbend's own connectivity check (the report's `connectivity`, one entry per
+/// board: the combined board and each patch board).
+fn check_mesh(p: &Path, mesh: &str, max: (f64, f64), extra: &[&str], test: &str) {
     let kicad = common::kicad_available(test);
     let dir = common::scratch(test);
     let board = dir.join(format!("{mesh}.kicad_pcb"));
@@ -73,11 +80,20 @@ fn check(mesh: &str, max: (f64, f64), test: &str) {
             "--report",
             rep.to_str().unwrap(),
             "-q",
-        ],
+        ]
+        .iter()
+        .chain(extra)
+        .copied()
+        .collect::<Vec<_>>(),
         test,
     );
     let r: serde_json::Value = serde_json::from_slice(&common::read(&rep)).unwrap();
     let n = r["patches"].as_u64().unwrap() as usize;
+    assert_eq!(
+        r["connectivity"]["boards"].as_u64(),
+        Some(n as u64 + 1),
+        "{test}"
+    );
     let pbs = r["patch_boards"].as_array().unwrap();
     assert!(
         n >= 2,
@@ -152,6 +168,57 @@ fn dome_fits_150_by_150() {
 #[test]
 fn sqtorus_fits_100_by_100() {
     check("sqtorus-048", (100.0, 100.0), "sqtorus_fits_100_by_100");
+}
+
+/// Issue 23's case, on a generated mesh: an ellipsoid (80 faces, 300 × 120 × 120 mm) split
+/// by the perimeter heuristic into 3 boards of at most 250 × 250. Its patch 3 once had a
+/// face corner where two hinges' gnd stubs meet fenced off by B.Cu data traces: the
+/// verifier kept a neck of plane within µm of the minimum width, the fill (and KiCad's own
+/// refill) dropped it, and the two subtrees behind those hinges were a GND island (KiCad:
+/// "Missing connection between items", 0 / 1). Now every patch board is DRC 0 / 0 as
+/// written and every net one piece.
+#[test]
+fn ellipsoid_splits_into_connected_boards() {
+    let p = common::root().join("tests/fixtures/meshes/ellipsoid-80.off");
+    let test = "ellipsoid_splits_into_connected_boards";
+    check_mesh(
+        &p,
+        "ellipsoid-80",
+        (250.0, 250.0),
+        &["--heuristic", "perimeter"],
+        test,
+    );
+}
+
+/// The wider sweep of issue 23, hours with KiCad (every patch board DRC-checked), so not in
+/// CI: `cargo test --release --test max_board -- --ignored`. The shared paper meshes split
+/// at 120–300 mm squares by both heuristics.
+#[test]
+#[ignore]
+fn split_sweep_of_the_paper_meshes() {
+    for mesh in ["icosa-020", "star-024", "dome-081", "sqtorus-048"] {
+        let Some(p) = common::paper_mesh(mesh) else {
+            common::skip_no_mesh("split_sweep_of_the_paper_meshes", mesh);
+            continue;
+        };
+        for size in [120.0, 150.0, 200.0, 250.0, 300.0] {
+            for h in ["dihedral", "perimeter"] {
+                let test = format!("sweep-{mesh}-{size}-{h}");
+                let dir = common::scratch(&test);
+                let r = common::run_report(
+                    &p,
+                    &dir.join("b.kicad_pcb"),
+                    &["--max-board", &format!("{size}x{size}"), "--heuristic", h],
+                    &test,
+                );
+                let n = r["patches"].as_u64().unwrap();
+                if n < 2 {
+                    continue;
+                }
+                check_mesh(&p, mesh, (size, size), &["--heuristic", h], &test);
+            }
+        }
+    }
 }
 
 /// A face that fits no board in any rotation is refused with the face and its size, exit 5,

@@ -16,6 +16,16 @@ use crate::geom::{segment_distance, segments_intersect};
 
 type Shapes = Vec<Vec<Vec<[f64; 2]>>>;
 
+/// How much more the verifier demands than the fill needs (mm): every clearance is cut this
+/// much wider and every neck of plane must be twice this wider than the minimum width. The
+/// verifier's polygons (inscribed 0.2 rad arcs) and the fill's (circumscribed within
+/// `max_error`, KiCad's 0.5 µm extra clearance, its own opening) differ by a few µm, and a
+/// neck within those µm of the minimum width was kept here and dropped by the fill and by
+/// KiCad's refill: the corner where two hinges' gnd stubs meet a face then became a pour
+/// island of its own, and the subtrees behind those hinges lost their ground (issue 23: a
+/// 2,157-LED mesh at `--max-board 250x250`; a generated ellipsoid at 250x250, perimeter).
+const MARGIN: f64 = 0.005;
+
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub(crate) enum Failure {
     /// Two traces cross or come closer than the trace clearance.
@@ -79,7 +89,7 @@ pub(crate) fn ground(inp: &Input) -> Shapes {
         None => return Vec::new(),
     };
     let mut cut: Shapes = Vec::new();
-    let r = inp.trace_width / 2.0 + inp.clearance;
+    let r = inp.trace_width / 2.0 + inp.clearance + MARGIN;
     for t in inp.traces {
         if t.len() < 2 {
             continue;
@@ -92,7 +102,7 @@ pub(crate) fn ground(inp: &Input) -> Shapes {
         cut.extend(path.stroke(style, false));
     }
     for &(c, rad) in inp.holes {
-        cut.push(vec![disc(c, rad + inp.clearance)]);
+        cut.push(vec![disc(c, rad + inp.clearance + MARGIN)]);
     }
     let flat: Vec<Vec<[f64; 2]>> = cut.into_iter().flatten().collect();
     let plane = if flat.is_empty() {
@@ -101,7 +111,7 @@ pub(crate) fn ground(inp: &Input) -> Shapes {
         vec![face].overlay(&flat, OverlayRule::Difference, FillRule::NonZero)
     };
     // opening by half the minimum width
-    let h = inp.min_width / 2.0;
+    let h = inp.min_width / 2.0 + MARGIN;
     let eroded: Shapes = plane.outline(&OutlineStyle::new(-h).line_join(LineJoin::Round(0.2)));
     eroded.outline(&OutlineStyle::new(h).line_join(LineJoin::Round(0.2)))
 }

@@ -103,6 +103,8 @@ pub(crate) struct CopperPiece {
     pub net: String,
     pub core: Vec<DVec2>,
     pub radius: f64,
+    /// The index in `Board::tracks` of the track this is a segment of (arcs: a chord).
+    pub track: Option<usize>,
 }
 
 impl CopperPiece {
@@ -120,7 +122,7 @@ impl CopperPiece {
 
 /// Distance between two convex cores: polygons of three or more points (counter-clockwise),
 /// segments or single points.
-fn core_distance(p: &[DVec2], q: &[DVec2]) -> f64 {
+pub(crate) fn core_distance(p: &[DVec2], q: &[DVec2]) -> f64 {
     if p.len() >= 3 && q.len() >= 3 {
         return crate::geom::convex_distance(p, q);
     }
@@ -213,6 +215,7 @@ pub(crate) fn copper_pieces(b: &Board, sagitta: f64) -> Vec<CopperPiece> {
                 net: f.pad_nets.get(&p.number).cloned().unwrap_or_default(),
                 core,
                 radius,
+                track: None,
             });
         }
     }
@@ -222,9 +225,10 @@ pub(crate) fn copper_pieces(b: &Board, sagitta: f64) -> Vec<CopperPiece> {
             net: v.net.clone(),
             core: vec![v.at],
             radius: v.size / 2.0,
+            track: None,
         });
     }
-    for t in &b.tracks {
+    for (i, t) in b.tracks.iter().enumerate() {
         let has_arc = t.path.steps.iter().any(|s| s.mid.is_some());
         let pts = flatten(&t.path, sagitta);
         let grow = if has_arc { sagitta } else { 0.0 };
@@ -234,6 +238,7 @@ pub(crate) fn copper_pieces(b: &Board, sagitta: f64) -> Vec<CopperPiece> {
                 net: t.net.clone(),
                 core: vec![w[0], w[1]],
                 radius: t.width / 2.0 + grow,
+                track: Some(i),
             });
         }
     }

@@ -25,6 +25,25 @@ pub struct DrcSummary {
     /// `type` → count, sorted.
     pub by_type: std::collections::BTreeMap<String, usize>,
     pub seconds: f64,
+    /// The boards these counts are over (the board files as written).
+    pub boards: Vec<String>,
+}
+
+impl DrcSummary {
+    /// The counts of several boards' checks added up (their boards listed in order).
+    pub(crate) fn total<'a>(parts: impl IntoIterator<Item = &'a DrcSummary>) -> DrcSummary {
+        let mut t = DrcSummary::default();
+        for p in parts {
+            t.violations += p.violations;
+            t.unconnected += p.unconnected;
+            for (k, n) in &p.by_type {
+                *t.by_type.entry(k.clone()).or_default() += n;
+            }
+            t.seconds += p.seconds;
+            t.boards.extend(p.boards.iter().cloned());
+        }
+        t
+    }
 }
 
 /// The `kicad-cli` binary, if installed (`PCBEND_KICAD_CLI` overrides the lookup).
@@ -76,6 +95,7 @@ pub(crate) fn drc(board: &Path) -> Result<DrcSummary, CliError> {
         message,
     })?;
     s.seconds = seconds;
+    s.boards = vec![board.display().to_string()];
     Ok(s)
 }
 
@@ -104,6 +124,7 @@ pub fn parse_report(text: &str) -> Result<DrcSummary, String> {
         unconnected: unc.len(),
         by_type,
         seconds: 0.0,
+        boards: Vec::new(),
     })
 }
 

@@ -1,25 +1,48 @@
 //! A small s-expression printer for KiCad files. Numbers go through [`num`] so the output
 //! never holds exponents, `-0` or binary-float noise like `0.30000000000000004`.
 
-use std::fmt::Write;
-
 /// A millimetre value on KiCad's 1 nm grid, printed with at most six decimals.
 pub(crate) fn num(x: f64) -> String {
+    let mut s = String::with_capacity(12);
+    push_num(&mut s, x);
+    s
+}
+
+/// [`num`] appended to `s` without an allocation of its own: a filled board holds up to a
+/// million polygon vertices, and formatting each through `format!` was most of the write.
+pub(crate) fn push_num(s: &mut String, x: f64) {
     let nm = (x * 1e6).round() as i64;
-    let neg = nm < 0;
-    let a = nm.unsigned_abs();
-    let (int, frac) = (a / 1_000_000, a % 1_000_000);
-    let mut s = String::new();
-    if neg {
+    if nm < 0 {
         s.push('-');
     }
-    write!(s, "{int}").ok();
+    let a = nm.unsigned_abs();
+    let (int, mut frac) = (a / 1_000_000, a % 1_000_000);
+    push_digits(s, int, 0);
     if frac != 0 {
-        let f = format!("{frac:06}");
+        let mut width = 6;
+        while frac % 10 == 0 {
+            frac /= 10;
+            width -= 1;
+        }
         s.push('.');
-        s.push_str(f.trim_end_matches('0'));
+        push_digits(s, frac, width);
     }
-    s
+}
+
+/// `v` in decimal, left-padded with zeros to `width` digits.
+fn push_digits(s: &mut String, mut v: u64, width: usize) {
+    let mut buf = [b'0'; 20];
+    let mut i = buf.len();
+    loop {
+        i -= 1;
+        buf[i] = b'0' + (v % 10) as u8;
+        v /= 10;
+        if v == 0 {
+            break;
+        }
+    }
+    i = i.min(buf.len() - width);
+    s.push_str(std::str::from_utf8(&buf[i..]).unwrap_or("0"));
 }
 
 /// A KiCad string literal.
@@ -81,6 +104,31 @@ mod tests {
         assert_eq!(num(-12.5), "-12.5");
         assert_eq!(num(100.0), "100");
         assert_eq!(num(1e7), "10000000");
+        assert_eq!(num(-0.05), "-0.05");
+        assert_eq!(num(3.000120), "3.00012");
+    }
+
+    /// The allocation-free printer says what `format!` with six decimals, trimmed, says.
+    #[test]
+    fn push_num_agrees_with_format() {
+        let mut x = -1234.5678f64;
+        while x < 1234.0 {
+            let nm = (x * 1e6).round() as i64;
+            let want = {
+                let a = nm.unsigned_abs();
+                let f = format!("{:06}", a % 1_000_000);
+                let f = f.trim_end_matches('0');
+                let sign = if nm < 0 { "-" } else { "" };
+                let int = a / 1_000_000;
+                if f.is_empty() {
+                    format!("{sign}{int}")
+                } else {
+                    format!("{sign}{int}.{f}")
+                }
+            };
+            assert_eq!(num(x), want, "{x}");
+            x += 0.987_654_3;
+        }
     }
 
     #[test]

@@ -29,7 +29,16 @@ impl Frame {
         }
     }
     pub(crate) fn p(&self, q: DVec2) -> String {
-        format!("{} {}", num(q.x + self.x0), num(self.y0 - q.y))
+        let mut s = String::with_capacity(24);
+        self.push_p(&mut s, q);
+        s
+    }
+
+    /// [`Frame::p`] appended to `s` (the zones' many vertices).
+    pub(crate) fn push_p(&self, s: &mut String, q: DVec2) {
+        super::sexpr::push_num(s, q.x + self.x0);
+        s.push(' ');
+        super::sexpr::push_num(s, self.y0 - q.y);
     }
 }
 
@@ -154,11 +163,12 @@ pub fn board_text(b: &Board, rules: &DesignRules) -> String {
         )
         .ok();
     }
-    let xy = |pts: &[DVec2]| -> String {
-        pts.iter()
-            .map(|&q| format!("(xy {})", fr.p(q)))
-            .collect::<Vec<_>>()
-            .join(" ")
+    let xy = |s: &mut String, pts: &[DVec2]| {
+        for (k, &q) in pts.iter().enumerate() {
+            s.push_str(if k == 0 { "(xy " } else { " (xy " });
+            fr.push_p(s, q);
+            s.push(')');
+        }
     };
     for (i, z) in b.zones.iter().enumerate() {
         let net = net_ids.get(&z.net).copied().unwrap_or(0);
@@ -166,7 +176,7 @@ pub fn board_text(b: &Board, rules: &DesignRules) -> String {
         let fill = b.zone_fills.get(i);
         write!(
             s,
-            "  (zone (net {net}) (net_name {}) (layer \"{}\") (tstamp {}) (hatch edge 0.508)\n    (priority {})\n    (connect_pads yes (clearance {}))\n    (min_thickness {}) (filled_areas_thickness no)\n    (fill{} (thermal_gap 0.5) (thermal_bridge_width 0.5))\n    (polygon (pts {}))",
+            "  (zone (net {net}) (net_name {}) (layer \"{}\") (tstamp {}) (hatch edge 0.508)\n    (priority {})\n    (connect_pads yes (clearance {}))\n    (min_thickness {}) (filled_areas_thickness no)\n    (fill{} (thermal_gap 0.5) (thermal_bridge_width 0.5))\n    (polygon (pts ",
             string(&z.net),
             layer_name(z.layer),
             uuid(&format!("zone {i}")),
@@ -174,17 +184,19 @@ pub fn board_text(b: &Board, rules: &DesignRules) -> String {
             num(rules.clearance),
             num(rules.zone_min_thickness),
             if fill.is_some() { " yes" } else { "" },
-            xy(&z.outline)
         )
         .ok();
+        xy(&mut s, &z.outline);
+        s.push_str("))");
         for poly in fill.map(|f| f.polygons.as_slice()).unwrap_or_default() {
             write!(
                 s,
-                "\n    (filled_polygon (layer \"{}\") (pts {}))",
-                layer_name(z.layer),
-                xy(poly)
+                "\n    (filled_polygon (layer \"{}\") (pts ",
+                layer_name(z.layer)
             )
             .ok();
+            xy(&mut s, poly);
+            s.push_str("))");
         }
         s.push_str(")\n");
     }

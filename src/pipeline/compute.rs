@@ -19,6 +19,7 @@ pub struct StageSeconds {
     pub circuit: f64,
     pub fill: f64,
     pub support: f64,
+    pub connectivity: f64,
 }
 
 /// Everything a run computes, nothing written: unfold + proofs, the circuit (with the
@@ -49,6 +50,9 @@ pub fn compute(
     if cfg.panel {
         d.panel = Some(panel_of(&d, name, cfg)?);
     }
+    let t = Instant::now();
+    d.connectivity = Some(connected(&d, cfg)?);
+    secs.connectivity = t.elapsed().as_secs_f64();
     warnings.extend(warnings::of_design(&d));
     let t = Instant::now();
     let support = match &cfg.support {
@@ -61,6 +65,43 @@ pub fn compute(
     };
     secs.support = t.elapsed().as_secs_f64();
     Ok((d, support, secs))
+}
+
+/// Every board built — the combined board, the patch boards, the panel — has each net in
+/// one piece of copper ([`crate::board::connect`]); a board that does not is a bug of
+/// ours, found here before KiCad's DRC would find it in the written file.
+pub(super) fn connected(
+    d: &Design,
+    cfg: &Config,
+) -> Result<crate::report::ConnectivityReport, Error> {
+    use rayon::prelude::*;
+    let mut boards: Vec<&Board> = vec![&d.board];
+    boards.extend(d.patch_boards.iter().map(|p| &p.board));
+    boards.extend(d.panel.iter().map(|p| &p.board));
+    let checks: Vec<_> = (boards.par_iter())
+        .map(|b| crate::board::connect::check(b, cfg.rules.max_error))
+        .collect();
+    let mut rep = crate::report::ConnectivityReport::default();
+    for (b, c) in boards.iter().zip(&checks) {
+        if let Some(s) = c.split.first() {
+            return Err(Error::Internal(format!(
+                "board {}: net {} is in {} pieces of copper (one near ({:.3}, {:.3}) mm on the sheet){}",
+                b.name,
+                s.net,
+                s.pieces,
+                s.at.x,
+                s.at.y,
+                match c.split.len() {
+                    1 => String::new(),
+                    n => format!(", and {} more nets are split", n - 1),
+                }
+            )));
+        }
+        rep.boards += 1;
+        rep.nets += c.nets;
+        rep.items += c.items;
+    }
+    Ok(rep)
 }
 
 /// The fab panel of a design's patch boards (of its one board when it has one patch).

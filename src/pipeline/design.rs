@@ -30,6 +30,8 @@ pub struct Design {
     pub patch_boards: Vec<crate::patches::PatchBoard>,
     /// The fab panel of the patch boards (with `--panel`).
     pub panel: Option<crate::panel::Panel>,
+    /// Our connectivity check of every board above (set once they are all built).
+    pub connectivity: Option<crate::report::ConnectivityReport>,
 }
 
 /// Unfolds, scaling up by the suggested factor when `auto_scale` is set, then proves the
@@ -67,6 +69,7 @@ pub fn design(mesh: Mesh, name: &str, cfg: &Config) -> Result<Design, Error> {
         circuit: None,
         patch_boards: Vec::new(),
         panel: None,
+        connectivity: None,
     })
 }
 

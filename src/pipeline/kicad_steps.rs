@@ -1,4 +1,4 @@
-//! The steps that run KiCad on the written boards: `--drc` on every board the run wrote,
+//! The steps that run KiCad on the written boards: `--drc` on the boards that are ordered,
 //! `--fab` packages, and the run's failure when a checked board is not clean.
 
 use std::path::PathBuf;
@@ -11,23 +11,34 @@ use crate::support::Support;
 use super::outputs::written_boards;
 use super::{Config, Design};
 
-/// `--drc`: `kicad-cli pcb drc` on every written board; the results go into the report, in
-/// `written_boards` order: the combined board, the patch boards, the panel.
+/// `--drc`: `kicad-cli pcb drc` on the boards that are ordered: the one board of a
+/// one-patch design; of a design split into patch boards, each patch board and the panel,
+/// not the combined board they are cut from (the same copper, checked again at several
+/// times the cost). Each patch board's and the panel's results go beside them in the
+/// report; the report's `drc` adds up the boards it lists in `boards`.
 pub(crate) fn drc(d: &Design, cfg: &Config, rep: &mut Report) -> Result<(), Error> {
     if !cfg.drc {
         return Ok(());
     }
     let t = Instant::now();
-    let mut results = (written_boards(d, cfg).iter())
+    let boards = written_boards(d, cfg);
+    let ordered = if boards.len() > 1 {
+        &boards[1..]
+    } else {
+        &boards[..]
+    };
+    let results = (ordered.iter())
         .map(|w| crate::kicad::cli::drc(&w.path))
-        .collect::<Result<Vec<_>, _>>()?
-        .into_iter();
-    rep.drc = results.next();
-    for r in &mut rep.patch_boards {
-        r.drc = results.next();
-    }
-    if let Some(p) = &mut rep.panel {
-        p.drc = results.next();
+        .collect::<Result<Vec<_>, _>>()?;
+    rep.drc = Some(crate::kicad::cli::DrcSummary::total(&results));
+    if boards.len() > 1 {
+        let mut each = results.into_iter();
+        for r in &mut rep.patch_boards {
+            r.drc = each.next();
+        }
+        if let Some(p) = &mut rep.panel {
+            p.drc = each.next();
+        }
     }
     rep.seconds.drc = t.elapsed().as_secs_f64();
     Ok(())
@@ -73,14 +84,13 @@ pub(crate) fn fab(
 
 /// The run fails (exit 8) when any board DRC checked has violations or unconnected items;
 /// the error names the first such board's report.
-pub(crate) fn fail_unless_clean(rep: &Report, cfg: &Config) -> Result<(), Error> {
-    let combined = rep.drc.iter().map(|d| (d, cfg.output.clone()));
-    let patches = (rep.patch_boards.iter())
-        .filter_map(|b| b.drc.as_ref().map(|d| (d, PathBuf::from(&b.file))));
-    let panel =
-        (rep.panel.iter()).filter_map(|p| p.drc.as_ref().map(|d| (d, PathBuf::from(&p.file))));
-    for (d, board) in combined.chain(patches).chain(panel) {
+pub(crate) fn fail_unless_clean(rep: &Report) -> Result<(), Error> {
+    let patches = (rep.patch_boards.iter()).filter_map(|b| b.drc.as_ref());
+    let panel = (rep.panel.iter()).filter_map(|p| p.drc.as_ref());
+    // the per-board results first; the total alone for a one-board design
+    for d in patches.chain(panel).chain(rep.drc.iter()) {
         if d.violations + d.unconnected > 0 {
+            let board = PathBuf::from(d.boards.first().map_or("", String::as_str));
             return Err(Error::DrcFailed {
                 violations: d.violations,
                 unconnected: d.unconnected,

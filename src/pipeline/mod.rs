@@ -72,7 +72,7 @@ pub fn run(cfg: &Config) -> Result<Report, Error> {
     kicad_steps::fab(&d, cfg, support.as_ref(), &mut rep)?;
     rep.seconds.total = t0.elapsed().as_secs_f64();
     report::write(cfg, &rep)?;
-    kicad_steps::fail_unless_clean(&rep, cfg)?;
+    kicad_steps::fail_unless_clean(&rep)?;
     Ok(rep)
 }
 

@@ -33,6 +33,8 @@ pub(crate) fn fill(
     rep.seconds.circuit = secs.circuit;
     rep.seconds.fill = secs.fill;
     rep.seconds.support = secs.support;
+    rep.seconds.connectivity = secs.connectivity;
+    rep.connectivity = d.connectivity.clone();
     design(rep, d, cfg)?;
     rep.support = support.map(|s| support_summary(s, cfg.support_shell));
     if let Some(df) = diffuser {

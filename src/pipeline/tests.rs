@@ -108,3 +108,27 @@ fn a_run_writes_what_its_report_lists() {
     assert_eq!(json["rules"]["edge_clearance"], 0.25);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Every board built is checked for nets in one piece of copper; the same board with one
+/// data track taken out fails the check, naming the net.
+#[test]
+fn every_board_is_checked_for_nets_in_one_piece() {
+    let cfg = Config::new("t.off".into(), "t.kicad_pcb".into());
+    let (mut d, _, _) = compute(
+        testmesh::regular_tetrahedron(40.0),
+        "t",
+        &cfg,
+        &mut Vec::new(),
+    )
+    .unwrap();
+    let c = d.connectivity.clone().expect("checked");
+    assert_eq!(c.boards, 1);
+    assert!(c.nets > 10, "{c:?}");
+    let k = (d.board.tracks.iter())
+        .position(|t| t.net != "GND" && t.net != "VCC")
+        .expect("a data track");
+    let net = d.board.tracks.remove(k).net;
+    let e = compute::connected(&d, &cfg).unwrap_err();
+    assert_eq!(e.exit_code(), crate::error::exit::INTERNAL);
+    assert!(e.to_string().contains(&format!("net {net} is in ")), "{e}");
+}
