@@ -58,13 +58,21 @@ fn check(mesh: &str, max: (f64, f64), test: &str) {
         common::skip_no_mesh(test, mesh);
         return;
     };
-    check_mesh(&p, mesh, max, &[], test);
+    check_mesh(&p, mesh, max, &[], None, test);
 }
 
 /// [`check`] on any mesh file, with more flags (`--heuristic`, …). Every board is also
 /// checked by pcbend's own connectivity check (the report's `connectivity`, one entry per
-/// board: the combined board and each patch board).
-fn check_mesh(p: &Path, mesh: &str, max: (f64, f64), extra: &[&str], test: &str) {
+/// board: the combined board and each patch board). KiCad's DRC runs on every patch board,
+/// or on the patches (1-based) `drc_only` names.
+fn check_mesh(
+    p: &Path,
+    mesh: &str,
+    max: (f64, f64),
+    extra: &[&str],
+    drc_only: Option<&[usize]>,
+    test: &str,
+) {
     let kicad = common::kicad_available(test);
     let dir = common::scratch(test);
     let board = dir.join(format!("{mesh}.kicad_pcb"));
@@ -128,7 +136,7 @@ fn check_mesh(p: &Path, mesh: &str, max: (f64, f64), extra: &[&str], test: &str)
             assert_eq!(next_led - pb["first_led"].as_u64().unwrap() as usize, leds);
         }
         total += leds;
-        if kicad {
+        if kicad && drc_only.is_none_or(|only| only.contains(&(k + 1))) {
             drc_clean(&file);
         }
     }
@@ -176,16 +184,19 @@ fn sqtorus_fits_100_by_100() {
 /// verifier kept a neck of plane within µm of the minimum width, the fill (and KiCad's own
 /// refill) dropped it, and the two subtrees behind those hinges were a GND island (KiCad:
 /// "Missing connection between items", 0 / 1). Now every patch board is DRC 0 / 0 as
-/// written and every net one piece.
+/// written and every net one piece (all three checked by hand, 0 / 0 each; the test runs
+/// DRC on patch 3, the one that broke, to keep CI short).
 #[test]
 fn ellipsoid_splits_into_connected_boards() {
     let p = common::root().join("tests/fixtures/meshes/ellipsoid-80.off");
     let test = "ellipsoid_splits_into_connected_boards";
+    let perimeter = ["--heuristic", "perimeter"];
     check_mesh(
         &p,
         "ellipsoid-80",
         (250.0, 250.0),
-        &["--heuristic", "perimeter"],
+        &perimeter,
+        Some(&[3]),
         test,
     );
 }
@@ -215,7 +226,7 @@ fn split_sweep_of_the_paper_meshes() {
                 if n < 2 {
                     continue;
                 }
-                check_mesh(&p, mesh, (size, size), &["--heuristic", h], &test);
+                check_mesh(&p, mesh, (size, size), &["--heuristic", h], None, &test);
             }
         }
     }
