@@ -21,27 +21,107 @@ pub(crate) fn face_number(face: usize) -> String {
 
 /// The bottom-silkscreen label of face `f`: its number, then `runs` (the LEDs it carries,
 /// one run a line; empty for none), at the trimmed triangle's centroid, upright in the
-/// sheet (mirrored, as bottom text is).
-pub(crate) fn face_note(f: &PlacedFace, runs: &str) -> Note {
+/// sheet (mirrored, as bottom text is). A label must stay clear of the board's edges and of
+/// the silkscreen already there (`avoid`: the connector's pin labels) — KiCad's DRC flags
+/// silkscreen clipped by the edge or overlapping. When the whole text does not fit at the
+/// centroid it moves toward a corner, then turns along the face's longest edge, then drops
+/// the runs, then goes (a long thin face).
+pub(crate) fn face_note(f: &PlacedFace, runs: &str, avoid: &[Note]) -> Option<Note> {
     let c = (f.trimmed[0] + f.trimmed[1] + f.trimmed[2]) / 3.0;
-    let text = if runs.is_empty() {
-        face_number(f.face)
+    let number = face_number(f.face);
+    let full = if runs.is_empty() {
+        number.clone()
     } else {
-        format!("{}\n{runs}", face_number(f.face))
+        format!("{number}\n{runs}")
     };
-    Note {
-        text,
-        at: c,
-        size: SILK_NUMBER_SIZE,
-        angle: 0.0,
+    let room = crate::geom::offset_triangle(f.trimmed, [SILK_EDGE_MARGIN; 3])?;
+    let along = longest_edge_angle(&f.trimmed);
+    let spots: Vec<DVec2> = std::iter::once(c)
+        .chain(
+            [0.25, 0.5]
+                .iter()
+                .flat_map(|&t| f.trimmed.iter().map(move |&v| c.lerp(v, t))),
+        )
+        .collect();
+    let others: Vec<[DVec2; 4]> = avoid
+        .iter()
+        .map(|n| text_box(&n.text, n.size, n.at, n.angle))
+        .collect();
+    for text in [&full, &number] {
+        for angle in [0.0, along] {
+            for &at in &spots {
+                let b = text_box(text, SILK_NUMBER_SIZE, at, angle);
+                let clear =
+                    (others.iter()).all(|o| crate::geom::convex_distance(&b, o) >= SILK_GAP);
+                if clear && inside(&b, &room) {
+                    return Some(Note {
+                        text: text.clone(),
+                        at,
+                        size: SILK_NUMBER_SIZE,
+                        angle,
+                    });
+                }
+            }
+        }
     }
+    None
+}
+
+/// Space kept between two silkscreen texts, mm.
+const SILK_GAP: f64 = 0.2;
+
+/// How far a face label stays inside the trimmed triangle, mm: the copper-to-edge margin
+/// the fabs ask for, which also keeps silk off the cut.
+const SILK_EDGE_MARGIN: f64 = 0.3;
+
+/// Advance of one character of KiCad's stroke font and its line pitch, in text heights: a
+/// generous bound of the glyph widths (digits and capitals are narrower) and KiCad's
+/// interline ratio (`INTERLINE_PITCH_RATIO`, 1.61).
+const CHAR_ADVANCE: f64 = 0.95;
+const LINE_PITCH: f64 = 1.62;
+
+/// The box of `text` of height `size` centred at `at` and turned by `angle` degrees, as a
+/// counter-clockwise quad.
+fn text_box(text: &str, size: f64, at: DVec2, angle: f64) -> [DVec2; 4] {
+    let lines: Vec<&str> = text.lines().collect();
+    let chars = lines.iter().map(|l| l.chars().count()).max().unwrap_or(0) as f64;
+    let pen = size * 0.15;
+    let w = chars * size * CHAR_ADVANCE + pen;
+    let h = size * (1.0 + LINE_PITCH * (lines.len().max(1) - 1) as f64) + pen;
+    let (sn, cs) = angle.to_radians().sin_cos();
+    let turn = |v: DVec2| DVec2::new(v.x * cs - v.y * sn, v.x * sn + v.y * cs);
+    [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+        .map(|(sx, sy)| at + turn(DVec2::new(sx * w / 2.0, sy * h / 2.0)))
+}
+
+/// Whether every corner of `quad` lies in the triangle `room`.
+fn inside(quad: &[DVec2; 4], room: &[DVec2; 3]) -> bool {
+    let side = crate::geom::orient(room[0], room[1], room[2]).signum();
+    quad.iter()
+        .all(|&q| (0..3).all(|i| crate::geom::orient(room[i], room[(i + 1) % 3], q) * side >= 0.0))
+}
+
+/// The direction of the longest edge of `t`, in degrees within (-90, 90] (text reads left
+/// to right or bottom to top).
+fn longest_edge_angle(t: &[DVec2; 3]) -> f64 {
+    let e = (0..3)
+        .map(|i| t[(i + 1) % 3] - t[i])
+        .max_by(|a, b| a.length_squared().total_cmp(&b.length_squared()))
+        .unwrap_or(DVec2::X);
+    let mut a = e.y.atan2(e.x).to_degrees();
+    if a <= -90.0 {
+        a += 180.0;
+    } else if a > 90.0 {
+        a -= 180.0;
+    }
+    a
 }
 
 /// Face numbers on a board without LEDs (outline only).
 pub(crate) fn number_faces(board: &mut Board, sheet: &Sheet) {
     for p in &sheet.patches {
         for f in &p.faces {
-            board.silk_bottom.push(face_note(f, ""));
+            board.silk_bottom.extend(face_note(f, "", &[]));
         }
     }
 }
@@ -164,6 +244,58 @@ pub(crate) fn fold_order(mesh: &Mesh, sheet: &Sheet, support: Option<&Support>) 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn face(trimmed: [DVec2; 3]) -> PlacedFace {
+        PlacedFace {
+            face: 12,
+            to_sheet: crate::unfold::Rigid2 {
+                rot: DVec2::X,
+                t: DVec2::ZERO,
+            },
+            untrimmed: trimmed,
+            trimmed,
+            offsets: [0.0; 3],
+            parent_edge: None,
+            depth: 0,
+        }
+    }
+
+    /// A roomy face keeps its whole label upright; a long thin one turns it along its long
+    /// edge, then keeps only the number; a sliver gets none. Every label kept fits.
+    #[test]
+    fn face_labels_stay_inside_their_face() {
+        let runs = "D1-14\nD173-178\nJ1 DOUT -> J2 DIN";
+        let roomy = face([DVec2::ZERO, DVec2::new(40.0, 0.0), DVec2::new(20.0, 35.0)]);
+        let n = face_note(&roomy, runs, &[]).unwrap();
+        assert_eq!((n.text.lines().count(), n.angle), (4, 0.0));
+        let thin = face([DVec2::ZERO, DVec2::new(16.0, 0.0), DVec2::new(8.0, 110.0)]);
+        let n = face_note(&thin, runs, &[]).unwrap();
+        assert!(n.angle.abs() > 80.0, "{n:?}");
+        let thinner = face([DVec2::ZERO, DVec2::new(6.0, 0.0), DVec2::new(3.0, 110.0)]);
+        let n = face_note(&thinner, runs, &[]).unwrap();
+        assert_eq!(n.text, "12");
+        let sliver = face([DVec2::ZERO, DVec2::new(1.5, 0.0), DVec2::new(0.75, 30.0)]);
+        assert_eq!(face_note(&sliver, runs, &[]), None);
+        for f in [&roomy, &thin, &thinner] {
+            let n = face_note(f, runs, &[]).unwrap();
+            let room = crate::geom::offset_triangle(f.trimmed, [SILK_EDGE_MARGIN; 3]).unwrap();
+            assert!(inside(&text_box(&n.text, n.size, n.at, n.angle), &room));
+        }
+        // a pin label at the centroid moves the face label off it
+        let pin = Note {
+            text: "VCC".into(),
+            at: DVec2::new(20.0, 35.0 / 3.0),
+            size: 0.6,
+            angle: 0.0,
+        };
+        let n = face_note(&roomy, runs, std::slice::from_ref(&pin)).unwrap();
+        assert_ne!(n.at, pin.at);
+        let (a, b) = (
+            text_box(&n.text, 1.0, n.at, n.angle),
+            text_box("VCC", 0.6, pin.at, 0.0),
+        );
+        assert!(crate::geom::convex_distance(&a, &b) >= SILK_GAP);
+    }
 
     #[test]
     fn fold_order_lists_every_hinge_parent_before_child() {

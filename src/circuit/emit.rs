@@ -309,7 +309,8 @@ fn add_face_labels(board: &mut Board, p: &Patch, leds: &[Led], cable: &[String])
             .chain(cable.iter().cloned())
             .collect::<Vec<_>>()
             .join("\n");
-        board.silk_bottom.push(crate::guide::face_note(f, &text));
+        let note = crate::guide::face_note(f, &text, &board.silk_bottom);
+        board.silk_bottom.extend(note);
     }
 }
 

@@ -18,6 +18,8 @@ use crate::hinge::{HingeKind, HingeSpec, bend};
 use crate::mesh::Mesh;
 use crate::rules::DesignRules;
 pub use fit::MaxBoard;
+#[cfg(test)]
+pub(crate) use layout::Rigid2;
 pub(crate) use layout::{PlacedFace, PlacedHinge, Role};
 pub use tree::Heuristic;
 
