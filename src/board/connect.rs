@@ -18,6 +18,7 @@ use rayon::prelude::*;
 use super::Board;
 use crate::fill::knockout::{self, CopperPiece, Layers};
 use crate::geom::Aabb;
+use crate::unfold::tree::UnionFind;
 
 /// Two shapes closer than this touch (mm): the writer's 1 nm grid and the fill's rounding
 /// leave gaps of a few nm on copper that is drawn to meet.
@@ -92,13 +93,13 @@ pub(crate) fn check(b: &Board, max_error: f64) -> Connectivity {
             bbox: Aabb::of(poly),
         });
     }
-    let mut uf = (0..items.len()).collect::<Vec<usize>>();
+    let mut uf = UnionFind::new(items.len());
     // the chords of one track are one piece
     let mut first_of_track: BTreeMap<usize, usize> = BTreeMap::new();
     for (i, it) in items.iter().enumerate() {
         if let Shape::Copper(CopperPiece { track: Some(t), .. }) = it.shape {
             let f = *first_of_track.entry(t).or_insert(i);
-            union(&mut uf, f, i);
+            uf.union(f, i);
         }
     }
     let joins: Vec<(usize, usize)> = (candidate_pairs(&items).into_par_iter())
@@ -111,7 +112,7 @@ pub(crate) fn check(b: &Board, max_error: f64) -> Connectivity {
         })
         .collect();
     for (i, j) in joins {
-        union(&mut uf, i, j);
+        uf.union(i, j);
     }
     // pieces per net: root → (items, a point)
     let mut by_net: BTreeMap<&str, BTreeMap<usize, (usize, DVec2)>> = BTreeMap::new();
@@ -119,7 +120,7 @@ pub(crate) fn check(b: &Board, max_error: f64) -> Connectivity {
         if it.net.is_empty() {
             continue;
         }
-        let r = find(&mut uf, i);
+        let r = uf.find(i);
         let e = (by_net.entry(&it.net).or_default())
             .entry(r)
             .or_insert((0, it.bbox.min.lerp(it.bbox.max, 0.5)));
@@ -304,23 +305,6 @@ impl FillIndex {
             }
         }
         inside
-    }
-}
-
-fn find(uf: &mut [usize], mut i: usize) -> usize {
-    while uf[i] != i {
-        uf[i] = uf[uf[i]];
-        i = uf[i];
-    }
-    i
-}
-
-fn union(uf: &mut [usize], a: usize, b: usize) {
-    let (ra, rb) = (find(uf, a), find(uf, b));
-    if ra != rb {
-        // the smaller root wins, so the result does not depend on the order of unions
-        let (lo, hi) = (ra.min(rb), ra.max(rb));
-        uf[hi] = lo;
     }
 }
 
