@@ -27,6 +27,8 @@ pub enum Error {
     Panel(#[from] crate::panel::PanelError),
     #[error(transparent)]
     Rules(#[from] crate::rules::RulesError),
+    #[error(transparent)]
+    Feeds(#[from] crate::feeds::FeedError),
     /// A `--module FILE` that cannot be read or parsed (exit 3) or describes a module that
     /// cannot be (exit 2).
     #[error("--module {name}: {source}")]
@@ -111,6 +113,8 @@ impl Error {
             Error::Support(_) => exit::INCOMPATIBLE,
             Error::Circuit(_) => exit::INCOMPATIBLE,
             Error::Panel(_) => exit::INCOMPATIBLE,
+            Error::Feeds(crate::feeds::FeedError::Unreachable { .. }) => exit::INCOMPATIBLE,
+            Error::Feeds(_) => exit::USAGE,
             Error::Rules(RulesError::Read { .. } | RulesError::Parse { .. }) => exit::INPUT,
             Error::Rules(_) => exit::USAGE,
             Error::Module { source, .. } => match source {

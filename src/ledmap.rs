@@ -58,6 +58,12 @@ pub struct MapLed {
     /// Current of each colour channel (R, G, B) at full brightness, mA (module data).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub channel_ma: Option<[f64; 3]>,
+    /// The controller output (1-based, the assembly file's word) and the LED's 0-based index
+    /// on it; written when the board has `--outputs`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub channel: Option<usize>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub channel_index: Option<usize>,
 }
 
 /// The triangle mesh the LEDs sit on.
@@ -123,6 +129,28 @@ fn r6_3(v: glam::DVec3) -> [f64; 3] {
     [r6(v.x), r6(v.y), r6(v.z)]
 }
 
+/// Gives every LED its index on its channel (the map lists them in chain order, each
+/// channel's LEDs one after the other).
+pub(crate) fn number_channels(m: &mut LedMapFile) {
+    let mut next = std::collections::BTreeMap::<usize, usize>::new();
+    for l in &mut m.leds {
+        if let Some(ch) = l.channel {
+            let k = next.entry(ch).or_default();
+            l.channel_index = Some(*k);
+            *k += 1;
+        }
+    }
+}
+
+/// Strips the channels from a map of a board without `--outputs`: its patches are cabled
+/// into one chain, so every LED is on one output and the file stays as it was.
+pub(crate) fn without_channels(m: &mut LedMapFile) {
+    for l in &mut m.leds {
+        l.channel = None;
+        l.channel_index = None;
+    }
+}
+
 pub fn build(mesh: &Mesh, sheet: &Sheet, leds: &[Led], limit_a: Option<f64>) -> LedMapFile {
     let out = leds
         .iter()
@@ -140,6 +168,8 @@ pub fn build(mesh: &Mesh, sheet: &Sheet, leds: &[Led], limit_a: Option<f64>) -> 
                 module_board: Some([r6(l.at[0]), r6(l.at[1])]),
                 module_position: Some(r6_3(sheet.to_mesh(mesh, l.face, l.at.into()))),
                 channel_ma: l.channel_ma,
+                channel: Some(l.channel + 1),
+                channel_index: None,
             }
         })
         .collect();

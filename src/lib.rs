@@ -34,6 +34,7 @@ mod circuit;
 mod diffuser;
 mod error;
 mod fab;
+mod feeds;
 mod fill;
 mod foldback;
 mod geom;
@@ -69,7 +70,7 @@ pub use kicad::cli::DrcSummary;
 /// Read an OBJ, OFF or STL mesh in mm; a `Mesh` is validated (manifold, non-degenerate).
 pub use mesh::{Loaded, Mesh, load as load_mesh};
 /// The whole run (`run`), or its first stages for tools that stop early (`design`, `circuit`).
-pub use pipeline::{Circuit, Config, Design, circuit, design, run};
+pub use pipeline::{Circuit, Config, Design, Outputs, circuit, design, run};
 /// What a run measured: the `--report` JSON as data.
 pub use report::Report;
 /// The fab's rule set every stage reads (`--rules jlcpcb|pcbway|FILE.json`).

@@ -65,6 +65,17 @@ struct BoardArgs {
     /// any rotation, with as few patches as it can; each is also written as NAME-pK.kicad_pcb.
     #[arg(long, value_name = "WxH")]
     max_board: Option<pcbend::MaxBoard>,
+    /// Controller outputs: cut the LED chain into N segments balanced by current, each with
+    /// its own 1x4 header J1..JN (VCC, GND, DIN, DOUT) on the face where it starts; or `auto`,
+    /// the fewest that reach --brightness and --min-fps within every power limit.
+    #[arg(long, value_name = "N|auto")]
+    outputs: Option<pcbend::Outputs>,
+    /// With --outputs auto: the share of full white (0-1) the object must be able to show.
+    #[arg(long, value_name = "F")]
+    brightness: Option<f64>,
+    /// With --outputs auto: the frame rate (Hz) every output must refresh at.
+    #[arg(long, value_name = "R")]
+    min_fps: Option<f64>,
     /// Also write NAME-panel.kicad_pcb: every patch board in a fab panel (5 mm rails, tabs
     /// with mouse bites, tooling holes, fiducials), checked by --drc.
     #[arg(long)]
@@ -182,6 +193,9 @@ fn make_board(cli: BoardArgs) -> i32 {
     cfg.diffuser_options.strip = cli.diffuser_strip;
     cfg.diffuser_options.clearance = cli.diffuser_clearance;
     cfg.panel = cli.panel;
+    cfg.outputs = cli.outputs;
+    cfg.brightness = cli.brightness;
+    cfg.min_fps = cli.min_fps;
     cfg.progress = !cli.quiet && std::io::IsTerminal::is_terminal(&std::io::stderr());
     match run(&cfg) {
         Ok(rep) => {

@@ -111,12 +111,16 @@ pub struct Report {
     pub power: Option<crate::power::PowerReport>,
     /// The folded boards as slabs of the board's thickness: none collide.
     pub slabs: Option<crate::slabs::SlabReport>,
-    pub outputs: Vec<String>,
+    /// Every file the run wrote (was `outputs` before `--outputs` gave that word to the
+    /// controller outputs).
+    pub files: Vec<String>,
     pub drc: Option<DrcSummary>,
     /// Our own connectivity check of the boards built (see [`ConnectivityReport`]).
     pub connectivity: Option<ConnectivityReport>,
     /// One board per patch when there are several (`NAME-pK.kicad_pcb`), in chain order.
     pub patch_boards: Vec<PatchBoardReport>,
+    /// The controller outputs (`--outputs`; one per patch board without it), in chain order.
+    pub outputs: Vec<OutputReport>,
     /// The cables that make the patches' chains one: `J1 DOUT -> J2 DIN`, …
     pub wiring: Vec<String>,
     /// The support STL: size and what was built into it (with --support).
@@ -129,6 +133,28 @@ pub struct Report {
     pub diffuser: Option<crate::diffuser::DiffuserReport>,
     pub warnings: Vec<String>,
     pub seconds: Seconds,
+}
+
+/// One controller output: a stretch of the chain with its own header.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct OutputReport {
+    /// 1-based, as the LED map's `channel` and the header's reference count.
+    pub channel: usize,
+    pub connector: String,
+    /// 1-based patch board the header is on.
+    pub patch: usize,
+    pub face: usize,
+    pub first_led: Option<usize>,
+    pub last_led: Option<usize>,
+    pub leds: usize,
+    /// Its LEDs at full white, A.
+    pub full_white_a: f64,
+    /// Its share of the object's limit, A.
+    pub limit_a: f64,
+    /// What its header's VCC (or GND) pin carries at full white of the whole object, A.
+    pub feed_a: Option<f64>,
+    /// Highest frame rate of its chain, Hz.
+    pub fps_max: f64,
 }
 
 /// One patch's own board.
@@ -288,7 +314,7 @@ impl Report {
         for w in &self.warnings {
             s += &format!("\n  warning: {w}");
         }
-        for o in &self.outputs {
+        for o in &self.files {
             s += &format!("\n  wrote {o}");
         }
         s += &format!("\n  time {:.3} s", self.seconds.total);

@@ -414,7 +414,13 @@ pub(crate) fn solved(mesh: Mesh, module: &str, rules: crate::rules::DesignRules)
         .expect("unfolds");
     let module = m::builtin(module).expect("built-in module");
     let connector = m::builtin("connector").expect("connector");
-    let tasks = chain::plan(&sheet, &hinge, &rules, &mesh.face_edges);
+    let tasks = chain::plan(
+        &sheet,
+        &hinge,
+        &rules,
+        &mesh.face_edges,
+        &Default::default(),
+    );
     let opts = solve::SolveOptions::default();
     let layouts = (tasks.iter())
         .map(|t| solve::layout_face(t, &module, &connector, &opts, &rules).expect("solves"))

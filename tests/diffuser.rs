@@ -603,13 +603,13 @@ fn cli_writes_the_diffuser_and_reports_it() {
     assert!((top - 2.5).abs() < 1e-6, "{top}");
     assert!(df["print_minutes"].as_f64().unwrap() > 0.0);
     assert!(
-        r["outputs"]
+        r["files"]
             .as_array()
             .unwrap()
             .iter()
             .any(|o| o.as_str().unwrap().ends_with("a.stl")),
         "{}",
-        r["outputs"]
+        r["files"]
     );
     assert!(summary.contains("diffuser: 1 part,"), "{summary}");
     run(Some("1"), "b.stl");

@@ -5,6 +5,8 @@
 //! other, so each terminal is a pair (where the face's trace arrives, where the next trace
 //! departs). Between consecutive terminals lies one sub-chain of modules.
 
+use std::collections::BTreeSet;
+
 use glam::DVec2;
 
 use crate::hinge::{End, HingeKind, HingeNet, HingeSpec};
@@ -78,6 +80,12 @@ impl FaceIo {
             arrive: io(data[0]),
             depart: io(data[1]),
         });
+        self.ground(gnd, inward, rules, gnd_r);
+    }
+
+    /// The gnd side of a hinge alone: a hinge whose data line is cut for an output of its
+    /// own ([`crate::feeds`]) still carries power, so its gnd ends stay anchors and obstacles.
+    fn ground(&mut self, gnd: [&[DVec2; 2]; 2], inward: DVec2, rules: &DesignRules, gnd_r: f64) {
         for (&inner, &edge) in gnd[0].iter().zip(gnd[1]) {
             self.gnd.push(inner + inward * rules.gnd_anchor_depth());
             self.obstacles.push((inner, gnd_r));
@@ -147,18 +155,34 @@ fn inset_triangle(t: [DVec2; 3], off: [f64; 3]) -> Option<[DVec2; 3]> {
     crate::geom::offset_triangle(t, off)
 }
 
-/// Builds the task of every face, patch by patch (faces in the sheet's DFS order).
+/// Builds the task of every face, patch by patch (faces in the sheet's DFS order). The
+/// hinges in `cuts` carry no data ([`crate::feeds`]): the face below one starts a chain of
+/// its own at a connector, the face above closes its walk over the gap.
 pub(crate) fn plan(
     sheet: &Sheet,
     spec: &HingeSpec,
     rules: &DesignRules,
     face_edges: &[[usize; 3]],
+    cuts: &BTreeSet<usize>,
 ) -> Vec<FaceTask> {
     let mut out = Vec::new();
     for (pi, p) in sheet.patches.iter().enumerate() {
-        out.extend(plan_patch(pi, p, spec, rules, face_edges));
+        out.extend(plan_patch(pi, p, spec, rules, face_edges, cuts));
     }
     out
+}
+
+/// The terminal of a face's connector: its pins are known after placement.
+fn connector_terminal() -> Terminal {
+    let none = IoPoint {
+        at: DVec2::ZERO,
+        edge: None,
+    };
+    Terminal {
+        outside: Outside::Connector,
+        arrive: none,
+        depart: none,
+    }
 }
 
 fn plan_patch(
@@ -167,6 +191,7 @@ fn plan_patch(
     spec: &HingeSpec,
     rules: &DesignRules,
     face_edges: &[[usize; 3]],
+    cuts: &BTreeSet<usize>,
 ) -> Vec<FaceTask> {
     let sides: Vec<HingeSides> = p
         .hinges
@@ -197,27 +222,22 @@ fn plan_patch(
                 }
                 let data = [s.data_child[1], s.data_child[0]];
                 let gnd = [&s.gnd_child, &s.gnd_child_edge];
-                io.hinge(
-                    Outside::Parent(h.edge),
-                    data,
-                    depth,
-                    gnd,
-                    inward(k),
-                    rules,
-                    gnd_r,
-                );
+                if cuts.contains(&h.edge) {
+                    io.terminals.push(connector_terminal());
+                    io.ground(gnd, inward(k), rules, gnd_r);
+                } else {
+                    io.hinge(
+                        Outside::Parent(h.edge),
+                        data,
+                        depth,
+                        gnd,
+                        inward(k),
+                        rules,
+                        gnd_r,
+                    );
+                }
             }
-            None => io.terminals.push(Terminal {
-                outside: Outside::Connector,
-                arrive: IoPoint {
-                    at: DVec2::ZERO,
-                    edge: None,
-                },
-                depart: IoPoint {
-                    at: DVec2::ZERO,
-                    edge: None,
-                },
-            }),
+            None => io.terminals.push(connector_terminal()),
         }
         // children in counter-clockwise order after the parent edge
         let start = parent.map(|hi| local(p.hinges[hi].edge) + 1).unwrap_or(0);
@@ -233,6 +253,10 @@ fn plan_patch(
                 let s = &sides[hi];
                 let outside = Outside::Child(h.edge, h.child);
                 let gnd = [&s.gnd_parent, &s.gnd_parent_edge];
+                if cuts.contains(&h.edge) {
+                    io.ground(gnd, inward(k), rules, gnd_r);
+                    continue;
+                }
                 io.hinge(
                     outside,
                     s.data_parent,
@@ -254,7 +278,7 @@ fn plan_patch(
             terminals: io.terminals,
             gnd_entries: io.gnd,
             obstacles: io.obstacles,
-            connector: parent.is_none(),
+            connector: parent.is_none_or(|hi| cuts.contains(&p.hinges[hi].edge)),
         });
     }
     tasks
@@ -279,6 +303,7 @@ mod tests {
             &HingeSpec::default(),
             &crate::rules::DesignRules::default(),
             &mesh.face_edges,
+            &BTreeSet::new(),
         );
         (sheet, tasks)
     }

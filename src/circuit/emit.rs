@@ -13,6 +13,7 @@ use super::order::Item;
 use super::place::Rect;
 use super::solve::FaceLayout;
 use crate::board::{Board, CopperLayer, Track, Zone};
+use crate::feeds::Feeds;
 use crate::hinge::{End, HingeNet, HingeSpec};
 use crate::rules::DesignRules;
 use crate::unfold::{Patch, Sheet};
@@ -45,6 +46,8 @@ struct Walk<'a> {
     /// data net of each hinge end: (edge, end)
     hinge_nets: BTreeMap<(usize, u8), String>,
     patch: usize,
+    /// The controller output this stretch of the chain belongs to.
+    channel: usize,
     /// Width of the data tracks (the rules').
     trace_width: f64,
 }
@@ -95,6 +98,7 @@ impl Walk<'_> {
                     self.leds.push(Led {
                         index: idx - 1,
                         patch: self.patch,
+                        channel: self.channel,
                         face: f,
                         reference: format!("D{idx}"),
                         at: [r.centre.x, r.centre.y],
@@ -126,7 +130,9 @@ pub(crate) struct Emitted {
     pub leds: Vec<Led>,
 }
 
-/// Adds modules, connectors, traces, hinge copper and pours to `board`.
+/// Adds modules, connectors, traces, hinge copper and pours to `board`: the chain of each
+/// output ([`Feeds`]) walked from its header's face, one after the other in channel order.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn emit(
     board: &mut Board,
     sheet: &Sheet,
@@ -136,77 +142,90 @@ pub(crate) fn emit(
     layouts: &[FaceLayout],
     module: &Module,
     connector: &Module,
+    feeds: &Feeds,
 ) -> Emitted {
     let tmap: BTreeMap<usize, &FaceTask> = tasks.iter().map(|t| (t.face, t)).collect();
     let lmap: BTreeMap<usize, &FaceLayout> = layouts.iter().map(|l| (l.face, l)).collect();
     let mut leds = Vec::new();
     let mut net = 0usize;
     let mut hinge_nets = BTreeMap::new();
-    // several patches make one chain: patch k's DOUT is cabled to patch k+1's DIN
-    let refs: Vec<String> = (0..sheet.patches.len())
-        .map(|pi| connector.reference(pi + 1))
+    let refs: Vec<String> = (feeds.feeds.iter())
+        .map(|f| connector.reference(f.channel + 1))
         .collect();
-    board.wiring = refs
-        .windows(2)
-        .map(|w| crate::board::Wire {
-            from: w[0].clone(),
-            to: w[1].clone(),
-        })
-        .collect();
+    // without --outputs the patches make one chain: patch k's DOUT is cabled to patch k+1's
+    // DIN; explicit outputs each go to a controller output of their own
+    if !feeds.explicit {
+        board.wiring = refs
+            .windows(2)
+            .map(|w| crate::board::Wire {
+                from: w[0].clone(),
+                to: w[1].clone(),
+            })
+            .collect();
+    }
+    let cuts = feeds.cuts();
     for (pi, p) in sheet.patches.iter().enumerate() {
-        let root = p.root;
-        let start_net = net;
-        let mut w = Walk {
-            tasks: &tmap,
-            layouts: &lmap,
-            module,
-            net,
-            leds: std::mem::take(&mut leds),
-            board,
-            hinge_nets: std::mem::take(&mut hinge_nets),
-            patch: pi,
-            trace_width: rules.trace_width,
-        };
-        w.face(root);
-        net = w.net;
-        leds = w.leds;
-        hinge_nets = w.hinge_nets;
-        if let Some(c) = &lmap[&root].connector {
-            let (vcc, gnd) = power_nets(pi);
-            let roles = Roles {
-                vcc,
-                gnd,
-                din: net_name(start_net),
-                dout: net_name(net),
+        let mut cables: BTreeMap<usize, Vec<String>> = BTreeMap::new();
+        for feed in feeds.feeds.iter().filter(|f| f.patch == pi) {
+            let ch = feed.channel;
+            let start_net = net;
+            let mut w = Walk {
+                tasks: &tmap,
+                layouts: &lmap,
+                module,
+                net,
+                leds: std::mem::take(&mut leds),
+                board,
+                hinge_nets: std::mem::take(&mut hinge_nets),
+                patch: pi,
+                channel: ch,
+                trace_width: rules.trace_width,
             };
-            add_connector(board, connector, c, &roles, pi, tmap[&root].trimmed);
+            w.face(feed.face);
+            net = w.net;
+            leds = w.leds;
+            hinge_nets = w.hinge_nets;
+            if let Some(c) = &lmap[&feed.face].connector {
+                let (vcc, gnd) = power_nets(pi);
+                let roles = Roles {
+                    vcc,
+                    gnd,
+                    din: net_name(start_net),
+                    dout: net_name(net),
+                };
+                add_connector(board, connector, c, &roles, ch, tmap[&feed.face].trimmed);
+            }
+            net += 1;
+            let cable = cables.entry(feed.face).or_default();
+            if feeds.explicit {
+                cable.push(format!("{} <- output {}", refs[ch], ch + 1));
+            } else {
+                if ch > 0 {
+                    cable.push(format!("{} DIN <- {} DOUT", refs[ch], refs[ch - 1]));
+                }
+                if ch + 1 < refs.len() {
+                    cable.push(format!("{} DOUT -> {} DIN", refs[ch], refs[ch + 1]));
+                }
+            }
         }
-        net += 1;
-        add_hinge_copper(board, spec, rules, p, pi, &hinge_nets);
-        let mut cable = Vec::new();
-        if pi > 0 {
-            cable.push(format!("{} DIN <- {} DOUT", refs[pi], refs[pi - 1]));
-        }
-        if pi + 1 < refs.len() {
-            cable.push(format!("{} DOUT -> {} DIN", refs[pi], refs[pi + 1]));
-        }
-        add_face_labels(board, p, &leds, &cable);
+        add_hinge_copper(board, spec, rules, p, pi, &hinge_nets, &cuts);
+        add_face_labels(board, p, &leds, &cables);
         add_pours(board, p, pi);
     }
     Emitted { leds }
 }
 
-/// The connector of patch `pi` (at rectangle `c` on the root face `root_face`) with its pin
-/// names on the bottom silkscreen, beside the pins.
+/// The connector of output `ch` (0-based; at rectangle `c` on the face `root_face`) with its
+/// pin names on the bottom silkscreen, beside the pins.
 fn add_connector(
     board: &mut Board,
     connector: &Module,
     c: &Rect,
     roles: &Roles,
-    pi: usize,
+    ch: usize,
     root_face: [DVec2; 3],
 ) {
-    let inst = connector.instantiate(c.centre, c.angle, roles, pi + 1);
+    let inst = connector.instantiate(c.centre, c.angle, roles, ch + 1);
     let face_c = (root_face[0] + root_face[1] + root_face[2]) / 3.0;
     for fpi in &inst.footprints {
         if let Some(fp) = crate::kicad::footprint::get(&fpi.footprint) {
@@ -247,7 +266,8 @@ fn add_connector(
 }
 
 /// The copper of every hinge of patch `p`: power on fixed nets, the data track on the net the
-/// chain walk gave that hinge end.
+/// chain walk gave that hinge end; a hinge in `cuts` (an output starts below it) has no data
+/// track.
 fn add_hinge_copper(
     board: &mut Board,
     spec: &HingeSpec,
@@ -255,10 +275,14 @@ fn add_hinge_copper(
     p: &Patch,
     pi: usize,
     hinge_nets: &BTreeMap<(usize, u8), String>,
+    cuts: &std::collections::BTreeSet<usize>,
 ) {
     let (vcc, gnd) = power_nets(pi);
     for h in &p.hinges {
         for t in spec.copper(rules, h.kind, h.length) {
+            if t.net == HingeNet::Data && cuts.contains(&h.edge) {
+                continue;
+            }
             let netname = match t.net {
                 HingeNet::Vcc => vcc.clone(),
                 HingeNet::Gnd => gnd.clone(),
@@ -280,16 +304,21 @@ fn add_hinge_copper(
 /// Bottom silkscreen: every face of patch `p` gets its number (the one engraved on the
 /// support, [`crate::guide::face_note`]) and the LEDs it carries in chain order, as
 /// contiguous runs of chain indices (the chain visits a face once per sub-chain), so a folded
-/// board can be checked against the LED map. The root face also says where its connector's
-/// cable goes (`cable`, empty on a one-patch board).
-fn add_face_labels(board: &mut Board, p: &Patch, leds: &[Led], cable: &[String]) {
+/// board can be checked against the LED map. A header's face also says where its cable goes
+/// (`cables` by face; none on a one-patch board without --outputs).
+fn add_face_labels(
+    board: &mut Board,
+    p: &Patch,
+    leds: &[Led],
+    cables: &BTreeMap<usize, Vec<String>>,
+) {
     for f in &p.faces {
         let on: Vec<usize> = leds
             .iter()
             .filter(|l| l.face == f.face)
             .map(|l| l.index + 1)
             .collect();
-        let cable = if f.face == p.root { cable } else { &[] };
+        let cable: &[String] = cables.get(&f.face).map_or(&[], |c| c.as_slice());
         let mut runs: Vec<(usize, usize)> = Vec::new();
         for &i in &on {
             match runs.last_mut() {

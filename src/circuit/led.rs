@@ -8,6 +8,8 @@ use serde::Serialize;
 pub struct Led {
     pub index: usize,
     pub patch: usize,
+    /// The controller output (0-based) whose chain the LED is on ([`crate::feeds`]).
+    pub channel: usize,
     pub face: usize,
     pub reference: String,
     /// Module centre on the sheet (mm, y up) and its angle (degrees, CCW).

@@ -6,6 +6,7 @@ use crate::circuit::chain::FaceTask;
 use crate::circuit::module::Module;
 use crate::circuit::solve::{FaceLayout, SolveError, layout_face};
 use crate::error::Error;
+use crate::feeds::Feeds;
 use crate::report::{Failures, Leds};
 
 use super::config::{connector_module, load_module};
@@ -22,8 +23,11 @@ pub struct Circuit {
     pub failures: Failures,
     /// CPU seconds of placer, router and verifier summed over the faces.
     pub cpu: [f64; 3],
-    /// The power budget (None with --place-only, or when the module has no LED data).
-    pub power: Option<crate::power::PowerReport>,
+    /// The controller outputs the chain is cut into (one per patch without `--outputs`).
+    pub feeds: Feeds,
+    /// The power budget and the solved feed currents (None with --place-only, or when the
+    /// module has no LED data).
+    pub power: Option<crate::power::Analysis>,
 }
 
 /// A progress bar over the faces, on a terminal only.
@@ -41,13 +45,28 @@ fn progress(faces: usize, show: bool) -> Option<indicatif::ProgressBar> {
 }
 
 /// Places, orders, routes and verifies every face (in parallel), then emits the board's
-/// items; the result goes into `d.circuit`.
+/// items; the result goes into `d.circuit`. With `--outputs` the chain is cut into that many
+/// controller outputs first ([`super::feeds`]).
 pub fn circuit(d: &mut Design, cfg: &Config) -> Result<(), Error> {
+    match cfg.outputs {
+        None => solve_with(d, cfg, Feeds::per_patch(&d.sheet)),
+        Some(ask) => super::feeds::outputs(d, cfg, ask),
+    }
+}
+
+/// The circuit with the chain cut into `feeds`: added to `d.board`, result in `d.circuit`.
+/// On an error the board is as it was.
+pub(super) fn solve_with(d: &mut Design, cfg: &Config, feeds: Feeds) -> Result<(), Error> {
     use rayon::prelude::*;
     let module = load_module(&cfg.module)?;
     let connector = connector_module()?;
-    let tasks =
-        crate::circuit::chain::plan(&d.sheet, &cfg.unfold.hinge, &cfg.rules, &d.mesh.face_edges);
+    let tasks = crate::circuit::chain::plan(
+        &d.sheet,
+        &cfg.unfold.hinge,
+        &cfg.rules,
+        &d.mesh.face_edges,
+        &feeds.cuts(),
+    );
     let bar = progress(tasks.len(), cfg.progress);
     let results: Vec<_> = tasks
         .par_iter()
@@ -88,10 +107,11 @@ pub fn circuit(d: &mut Design, cfg: &Config) -> Result<(), Error> {
             &layouts,
             &module,
             &connector,
+            &feeds,
         );
         leds = a.leds;
     }
-    let power = power_budget(d, cfg, &module, &connector, &layouts, &leds);
+    let power = power_budget(d, cfg, &module, &connector, &layouts, &leds, &feeds);
     d.circuit = Some(Circuit {
         tasks,
         layouts,
@@ -99,6 +119,7 @@ pub fn circuit(d: &mut Design, cfg: &Config) -> Result<(), Error> {
         counts,
         failures,
         cpu,
+        feeds,
         power,
     });
     Ok(())
@@ -127,7 +148,8 @@ fn first_error_in_face_order(
     Ok(layouts)
 }
 
-/// The power budget of an assembled board, from the module data of its parts.
+/// The power budget of an assembled board, from the module data of its parts, fed at every
+/// output's header.
 fn power_budget(
     d: &Design,
     cfg: &Config,
@@ -135,28 +157,59 @@ fn power_budget(
     connector: &Module,
     layouts: &[FaceLayout],
     leds: &[Led],
-) -> Option<crate::power::PowerReport> {
-    let led = module.led_part()?.led.as_ref()?;
-    let pin = connector.parts.iter().find_map(|p| p.pin_rating.as_ref())?;
+    feeds: &Feeds,
+) -> Option<crate::power::Analysis> {
+    let ratings = part_ratings(module, connector)?;
     if leds.is_empty() {
         return None;
     }
-    let mut connectors = vec![glam::DVec2::ZERO; d.sheet.patches.len()];
-    for l in layouts {
-        if let Some(r) = &l.connector {
-            connectors[d.sheet.face_at[l.face].0] = r.centre;
-        }
-    }
+    let points = feed_points(&d.sheet, feeds, layouts);
+    let loads = crate::power::Loads::of_leds(leds, d.mesh.faces.len(), feeds.feeds.len());
     Some(crate::power::analyse(
         &d.sheet,
         &cfg.unfold.hinge,
         &cfg.rules,
-        leds,
-        &connectors,
-        &crate::power::PartRatings {
-            vdd_min: led.vdd_min,
-            reset_us: led.reset_us,
-            pin_rating: pin.amps,
-        },
+        &loads,
+        &points,
+        &ratings,
     ))
+}
+
+/// What the budget needs from the module data: the LED's minimum supply and latch time, the
+/// connector's contact rating (None when the parts carry no such data).
+pub(super) fn part_ratings(
+    module: &Module,
+    connector: &Module,
+) -> Option<crate::power::PartRatings> {
+    let led = module.led_part()?.led.as_ref()?;
+    let pin = connector.parts.iter().find_map(|p| p.pin_rating.as_ref())?;
+    Some(crate::power::PartRatings {
+        vdd_min: led.vdd_min,
+        reset_us: led.reset_us,
+        pin_rating: pin.amps,
+    })
+}
+
+/// Where each output's header feeds the network: its connector's centre once placed, its
+/// face's centroid before.
+pub(super) fn feed_points(
+    sheet: &crate::unfold::Sheet,
+    feeds: &Feeds,
+    layouts: &[FaceLayout],
+) -> Vec<crate::power::FeedPoint> {
+    (feeds.feeds.iter())
+        .map(|f| crate::power::FeedPoint {
+            channel: f.channel,
+            face: f.face,
+            at: (layouts.iter())
+                .find(|l| l.face == f.face)
+                .and_then(|l| l.connector.as_ref())
+                .map_or_else(|| centroid(sheet, f.face), |r| r.centre),
+        })
+        .collect()
+}
+
+fn centroid(sheet: &crate::unfold::Sheet, f: usize) -> glam::DVec2 {
+    let [a, b, c] = sheet.face(f).trimmed;
+    (a + b + c) / 3.0
 }

@@ -147,9 +147,11 @@ fn pockets(d: &Design, cfg: &Config) -> Result<Vec<crate::support::Pocket>, Erro
     let tail = (connector.parts.iter())
         .find_map(|p| p.tail.as_ref())
         .ok_or_else(|| Error::Internal("the connector's module data has no pin tail".into()))?;
+    // every output's header, named as the board names it
     let connectors: Vec<(usize, String)> = (c.layouts.iter())
         .filter(|l| l.connector.is_some())
-        .map(|l| (l.face, connector.reference(d.sheet.face_at[l.face].0 + 1)))
+        .filter_map(|l| c.feeds.at_face(l.face))
+        .map(|f| (f.face, connector.reference(f.channel + 1)))
         .collect();
     crate::guide::pockets(
         &d.mesh,

@@ -45,6 +45,36 @@ pub struct Config {
     /// Also write the fab panel `NAME-panel.kicad_pcb` (rails, tabs, mouse bites, tooling
     /// holes, fiducials) holding every patch board.
     pub panel: bool,
+    /// `--outputs`: cut the chain into controller outputs, each with its own header (None:
+    /// one per patch board, cabled into one chain).
+    pub outputs: Option<Outputs>,
+    /// `--brightness`: the share of full white `--outputs auto` must reach (0–1).
+    pub brightness: Option<f64>,
+    /// `--min-fps`: the frame rate every output must reach with `--outputs auto`.
+    pub min_fps: Option<f64>,
+}
+
+/// How many controller outputs `--outputs` asks for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Outputs {
+    Count(usize),
+    /// The fewest that meet `--brightness` and `--min-fps`.
+    Auto,
+}
+
+impl std::str::FromStr for Outputs {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s == "auto" {
+            return Ok(Outputs::Auto);
+        }
+        match s.parse::<usize>() {
+            Ok(n) if n >= 1 => Ok(Outputs::Count(n)),
+            _ => Err(format!(
+                "expected a number of outputs (1 or more) or `auto`, got {s:?}"
+            )),
+        }
+    }
 }
 
 /// The CLI's defaults (its `--help` shows these): no input yet, `board.kicad_pcb`.
@@ -72,6 +102,9 @@ impl Default for Config {
             diffuser: None,
             diffuser_options: DiffuserOptions::default(),
             panel: false,
+            outputs: None,
+            brightness: None,
+            min_fps: None,
         }
     }
 }
@@ -117,6 +150,38 @@ pub(crate) fn check_options(cfg: &Config) -> Result<(), Error> {
                 "--support-shell hollows the support: it needs --support FILE.stl".into(),
             ));
         }
+    }
+    if let Some(b) = cfg.brightness
+        && !(b.is_finite() && b > 0.0 && b <= 1.0)
+    {
+        return Err(Error::Options(format!(
+            "--brightness is a share of full white, more than 0 and at most 1, got {b}"
+        )));
+    }
+    if let Some(r) = cfg.min_fps
+        && !(r.is_finite() && r > 0.0)
+    {
+        return Err(Error::Options(format!(
+            "--min-fps must be a positive number of frames per second, got {r}"
+        )));
+    }
+    match cfg.outputs {
+        Some(Outputs::Auto) if cfg.brightness.is_none() && cfg.min_fps.is_none() => {
+            return Err(Error::Options(
+                "--outputs auto needs a goal: --brightness F (share of full white) and/or --min-fps R".into(),
+            ));
+        }
+        Some(Outputs::Count(_)) | None if cfg.brightness.is_some() || cfg.min_fps.is_some() => {
+            return Err(Error::Options(
+                "--brightness and --min-fps are goals for --outputs auto".into(),
+            ));
+        }
+        Some(_) if cfg.outline_only => {
+            return Err(Error::Options(
+                "--outputs cuts the LED chain: it cannot go with --outline-only".into(),
+            ));
+        }
+        _ => {}
     }
     if let Some(sp) = cfg.solve.spacing
         && !(sp.is_finite() && sp > 0.0 && sp < 1000.0)

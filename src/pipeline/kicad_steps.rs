@@ -76,7 +76,7 @@ pub(crate) fn fab(
             &sub,
         )?);
     }
-    rep.outputs
+    rep.files
         .extend(files.iter().map(|p| p.display().to_string()));
     rep.seconds.fab = t.elapsed().as_secs_f64();
     Ok(())

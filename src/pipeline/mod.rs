@@ -9,6 +9,7 @@
 //! | `design` | load and orient the mesh, unfold, fold-back proofs, the outline board |
 //! | `circuit` | per-face solve in parallel, board items, power budget |
 //! | `reroot` | the connector re-root rule |
+//! | `feeds` | `--outputs`: the chain cut into controller outputs, `auto`'s search |
 //! | `compute` | every stage in order, nothing written |
 //! | `warnings` | the warning texts |
 //! | `report` | the report's figures |
@@ -19,6 +20,7 @@ mod circuit;
 mod compute;
 mod config;
 mod design;
+mod feeds;
 mod kicad_steps;
 mod outputs;
 mod report;
@@ -32,7 +34,7 @@ pub use circuit::{Circuit, circuit};
 pub(crate) use compute::StageSeconds;
 pub use compute::{build_diffuser, compute};
 pub(crate) use config::check_options;
-pub use config::{Config, load_module};
+pub use config::{Config, Outputs, load_module};
 pub use design::{Design, design, orient_open};
 
 use crate::error::Error;
@@ -65,7 +67,7 @@ pub fn run(cfg: &Config) -> Result<Report, Error> {
     for p in outputs::stale(&d, cfg) {
         std::fs::remove_file(&p).map_err(|e| crate::output::OutputError::io(&p, e))?;
     }
-    (rep.outputs).extend(files.iter().map(|(p, _)| p.display().to_string()));
+    (rep.files).extend(files.iter().map(|(p, _)| p.display().to_string()));
     rep.seconds.write = t.elapsed().as_secs_f64();
 
     kicad_steps::drc(&d, cfg, &mut rep)?;

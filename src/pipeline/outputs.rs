@@ -81,8 +81,13 @@ pub(crate) fn files(
     if !leds.is_empty() {
         let limit = (d.circuit.as_ref())
             .and_then(|c| c.power.as_ref())
-            .map(|p| p.limit_a);
-        let m = crate::ledmap::build(&d.mesh, &d.sheet, leds, limit);
+            .map(|p| p.report.limit_a);
+        let mut m = crate::ledmap::build(&d.mesh, &d.sheet, leds, limit);
+        if d.circuit.as_ref().is_some_and(|c| c.feeds.explicit) {
+            crate::ledmap::number_channels(&mut m);
+        } else {
+            crate::ledmap::without_channels(&mut m);
+        }
         let json = crate::ledmap::json(&m)
             .map_err(|e| Error::Internal(format!("the LED map does not serialise: {e}")))?;
         files.push((j, json.into_bytes()));

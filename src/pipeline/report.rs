@@ -4,6 +4,7 @@
 use crate::diffuser::Diffuser;
 use crate::error::Error;
 use crate::hinge::HingeKind;
+use crate::report::OutputReport;
 use crate::report::{Hinges, PanelReport, PatchBoardReport, PocketSummary, Report, SupportSummary};
 use crate::support::Support;
 
@@ -80,7 +81,14 @@ fn design(rep: &mut Report, d: &Design, cfg: &Config) -> Result<(), Error> {
                     .to_string(),
                 width_mm: pb.size.x,
                 height_mm: pb.size.y,
-                connector: connector.reference(pb.patch + 1),
+                // its first output's header (J<patch> without --outputs)
+                connector: connector.reference(
+                    (d.circuit.iter())
+                        .flat_map(|c| &c.feeds.feeds)
+                        .find(|f| f.patch == pb.patch)
+                        .map_or(pb.patch, |f| f.channel)
+                        + 1,
+                ),
                 first_led: on.iter().min().copied(),
                 last_led: on.iter().max().copied(),
                 leds: on.len(),
@@ -100,12 +108,47 @@ fn design(rep: &mut Report, d: &Design, cfg: &Config) -> Result<(), Error> {
         drc: None,
     });
     if let Some(c) = &d.circuit {
-        rep.power = c.power.clone();
+        rep.power = c.power.as_ref().map(|a| a.report.clone());
+        rep.outputs = outputs_of(c, &d.sheet);
         rep.leds = Some(c.counts.clone());
         rep.failures = Some(c.failures.clone());
         [rep.seconds.placer, rep.seconds.router, rep.seconds.verifier] = c.cpu;
     }
     Ok(())
+}
+
+/// One entry per controller output: its header, its LEDs in chain order, its current and
+/// frame rate. An output's `limit_a` is its share of the object's limit (its full white
+/// scaled as the whole object's is), so every output at its limit keeps every limit held.
+fn outputs_of(c: &crate::pipeline::Circuit, sheet: &crate::unfold::Sheet) -> Vec<OutputReport> {
+    (c.feeds.feeds.iter())
+        .enumerate()
+        .map(|(k, f)| {
+            let on: Vec<&crate::circuit::Led> =
+                c.leds.iter().filter(|l| l.channel == f.channel).collect();
+            let full: f64 = (on.iter())
+                .map(|l| l.channel_ma.map_or(0.0, |m| m.iter().sum::<f64>()) / 1000.0)
+                .sum();
+            let power = c.power.as_ref();
+            OutputReport {
+                channel: f.channel + 1,
+                connector: format!("J{}", f.channel + 1),
+                patch: f.patch + 1,
+                face: f.face,
+                first_led: on.first().map(|l| l.index),
+                last_led: on.last().map(|l| l.index),
+                leds: on.len(),
+                full_white_a: crate::power::round(full),
+                limit_a: crate::power::round(full * power.map_or(1.0, |p| p.scale)),
+                feed_a: power
+                    .map(|p| crate::power::round(p.feed_a[k][0].abs().max(p.feed_a[k][1].abs()))),
+                fps_max: power.map_or(0.0, |p| {
+                    crate::power::round(crate::power::fps_of(on.len(), p.report.reset_us))
+                }),
+            }
+        })
+        .filter(|_| !sheet.patches.is_empty())
+        .collect()
 }
 
 fn support_summary(s: &Support, shell: Option<f64>) -> SupportSummary {

@@ -83,7 +83,7 @@ fn a_run_writes_what_its_report_lists() {
     assert_eq!((rep.faces, rep.patches), (4, 1));
     assert_eq!(rep.rules, DesignRules::pcbway());
     assert!(rep.leds.as_ref().unwrap().r#final > 0);
-    for o in &rep.outputs {
+    for o in &rep.files {
         assert!(std::path::Path::new(o).is_file(), "{o} listed, not written");
     }
     let names: std::collections::BTreeSet<String> = (std::fs::read_dir(&dir).unwrap())

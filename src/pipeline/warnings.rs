@@ -10,10 +10,11 @@ use super::Design;
 pub(crate) fn of_design(d: &Design) -> Vec<String> {
     let mut out = Vec::new();
     if let Some(p) = d.circuit.as_ref().and_then(|c| c.power.as_ref())
-        && p.limit_a < p.full_white_a
+        && p.report.limit_a < p.report.full_white_a
     {
+        let p = &p.report;
         out.push(format!(
-            "full white draws {:.2} A, more than the board may carry ({:.2} A, limited by the {}): keep the brightness or --max-current of the light tools below it",
+            "full white draws {:.2} A, more than the board may carry ({:.2} A, limited by the {}): keep the brightness or --max-current of the light tools below it, or feed it from more headers (--outputs auto --brightness F [--min-fps R])",
             p.full_white_a, p.limit_a, p.limited_by
         ));
     }

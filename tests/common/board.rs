@@ -131,7 +131,15 @@ pub fn data_nets_are_point_to_point(b: &Parsed) {
     }
 }
 
+/// Every connector's chain read back (see [`chains`]); the number of LEDs on all of them.
 pub fn follow_chain(b: &Parsed) -> usize {
+    chains(b).values().sum()
+}
+
+/// Each connector's chain from its DIN pin through its LEDs' DIN/DOUT to its DOUT pin, every
+/// LED on exactly one chain, every pad on the net of its function (a module's VDD/GND on its
+/// connector's supply, each capacitor across a supply): LEDs per connector reference.
+pub fn chains(b: &Parsed) -> BTreeMap<String, usize> {
     let leds: Vec<&String> = b.parts.keys().filter(|r| r.starts_with('D')).collect();
     let conns: Vec<&String> = b.parts.keys().filter(|r| r.starts_with('J')).collect();
     assert!(!conns.is_empty(), "no connector");
@@ -162,7 +170,9 @@ pub fn follow_chain(b: &Parsed) -> usize {
         }
     }
     let mut seen = BTreeSet::new();
+    let mut out = BTreeMap::new();
     for j in conns {
+        let before = seen.len();
         let (fp, pads) = &b.parts[j];
         let (din, dout, vcc, gnd) = roles(fp);
         // every LED of this connector's chain is on this connector's supply
@@ -184,9 +194,10 @@ pub fn follow_chain(b: &Parsed) -> usize {
             assert_eq!(&pads[&lgnd], gnd, "{r} GND");
             net = pads[&dout].clone();
         }
+        out.insert(j.clone(), seen.len() - before);
     }
     assert_eq!(seen.len(), leds.len(), "LEDs not on the chain");
-    seen.len()
+    out
 }
 
 /// `kicad-cli` as the tests run it (a HOME for its settings).

@@ -20,6 +20,7 @@ fn emitted_board_has_every_module_in_chain_order_on_its_nets() {
         &s.layouts,
         &s.module,
         &s.connector,
+        &crate::feeds::Feeds::per_patch(&s.sheet),
     );
     let n: usize = s.layouts.iter().map(|l| l.modules.len()).sum();
     assert_eq!(out.leds.len(), n);
