@@ -58,8 +58,9 @@ pub struct MapLed {
     /// Current of each colour channel (R, G, B) at full brightness, mA (module data).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub channel_ma: Option<[f64; 3]>,
-    /// The controller output (1-based, the assembly file's word) and the LED's 0-based index
-    /// on it; written when the board has `--outputs`.
+    /// The controller output (0-based, as the assembly file's `channel` counts them; header
+    /// `J<channel+1>`) and the LED's 0-based index on it; written when the board has
+    /// `--outputs`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub channel: Option<usize>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -168,7 +169,7 @@ pub fn build(mesh: &Mesh, sheet: &Sheet, leds: &[Led], limit_a: Option<f64>) -> 
                 module_board: Some([r6(l.at[0]), r6(l.at[1])]),
                 module_position: Some(r6_3(sheet.to_mesh(mesh, l.face, l.at.into()))),
                 channel_ma: l.channel_ma,
-                channel: Some(l.channel + 1),
+                channel: Some(l.channel),
                 channel_index: None,
             }
         })

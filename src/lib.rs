@@ -9,9 +9,9 @@
 //!                       Config.rules: one DesignRules per run, read by every stage marked (R)
 //! mesh::load ──► Mesh ──► unfold::unfold (R) ──► Sheet ──┬──► foldback::check, slabs::check (R)  (proofs)
 //!                 │                                       ├──► outline::build_board (patch_outline per patch) ──► Board (Edge.Cuts)
-//!                 │                                       └──► circuit::chain::plan (R) ──► FaceTask per face
+//!                 │                                       └──► feeds::choose (--outputs) ──► Feeds ──► circuit::chain::plan (R) ──► FaceTask per face
 //!                 │     circuit::solve::layout_face (R): place ─► order ─► verify ──► FaceLayout
-//!                 │     circuit::emit (R) ──► footprints, tracks, vias, hinge copper, pours ──► Board; Led ──► power::analyse (R)
+//!                 │     circuit::emit (R) ──► footprints, tracks, vias, hinge copper, pours ──► Board; Led ──► power::analyse (R, nodal)
 //!                 │     diffuser::build (Sheet, FaceLayouts, part heights, board thickness) ──► Diffuser (STL)
 //!                 ├──► guide::{face_labels, pockets} ─► support::build_assembly_support ──► Support (TriMesh STL)
 //!                 └──► ledmap::build (with Sheet, Led) ──► LedMapFile (json, csv)

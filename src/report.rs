@@ -138,7 +138,8 @@ pub struct Report {
 /// One controller output: a stretch of the chain with its own header.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct OutputReport {
-    /// 1-based, as the LED map's `channel` and the header's reference count.
+    /// 0-based, as the LED map's and the assembly file's `channel` count outputs (header
+    /// `J<channel+1>`).
     pub channel: usize,
     pub connector: String,
     /// 1-based patch board the header is on.
@@ -225,6 +226,19 @@ impl Report {
             s += &format!(
                 "\n  power: full white {:.2} A, limit {:.2} A ({}), worst drop {:.2} V, worst hinge {:.2} A, up to {:.0} fps",
                 p.full_white_a, p.limit_a, p.limited_by, p.worst_drop_v, p.worst_hinge_a, p.fps_max
+            );
+        }
+        if self.outputs.len() > self.patch_boards.len().max(1) {
+            let most = (self.outputs.iter())
+                .filter_map(|o| o.feed_a)
+                .fold(0.0, f64::max);
+            s += &format!(
+                "\n  outputs: {} headers (J1-J{}), {}-{} LEDs each, feeds up to {:.2} A at full white",
+                self.outputs.len(),
+                self.outputs.len(),
+                self.outputs.iter().map(|o| o.leds).min().unwrap_or(0),
+                self.outputs.iter().map(|o| o.leds).max().unwrap_or(0),
+                most
             );
         }
         if let Some(sp) = &self.support {

@@ -26,7 +26,7 @@ fn check_outputs(board: &std::path::Path, r: &serde_json::Value) -> usize {
     let mut full = 0.0;
     for (k, o) in outs.iter().enumerate() {
         let j = format!("J{}", k + 1);
-        assert_eq!(o["channel"].as_u64(), Some(k as u64 + 1));
+        assert_eq!(o["channel"].as_u64(), Some(k as u64));
         assert_eq!(o["connector"], j.as_str());
         let n = o["leds"].as_u64().unwrap() as usize;
         assert_eq!(per[&j], n, "{j}: the chain read back from its header");
@@ -34,7 +34,7 @@ fn check_outputs(board: &std::path::Path, r: &serde_json::Value) -> usize {
         assert_eq!(o["first_led"].as_u64(), Some(next as u64));
         assert_eq!(o["last_led"].as_u64(), Some((next + n - 1) as u64));
         for (i, l) in leds[next..next + n].iter().enumerate() {
-            assert_eq!(l["channel"].as_u64(), Some(k as u64 + 1));
+            assert_eq!(l["channel"].as_u64(), Some(k as u64));
             assert_eq!(l["channel_index"].as_u64(), Some(i as u64));
         }
         next += n;
@@ -56,9 +56,10 @@ fn three_outputs_each_read_back_from_their_header() {
     let dir = common::scratch(test);
     let board = dir.join("ico.kicad_pcb");
     let support = dir.join("ico-support.stl");
+    let fab = dir.join("fab");
     let mut extra = vec!["--outputs", "3", "--support", support.to_str().unwrap()];
     if kicad {
-        extra.push("--drc");
+        extra.extend(["--drc", "--fab", fab.to_str().unwrap()]);
     }
     let r = common::run_report(&icosahedron(), &board, &extra, test);
     assert_eq!(check_outputs(&board, &r), 3);
@@ -68,6 +69,38 @@ fn three_outputs_each_read_back_from_their_header() {
     if kicad {
         assert_eq!(r["drc"]["violations"], 0, "{}", r["drc"]);
         assert_eq!(r["drc"]["unconnected"], 0, "{}", r["drc"]);
+        // the order notes say which controller output goes to which header, and the feeds
+        let notes = String::from_utf8(common::read(&fab.join("ico-order.txt"))).unwrap();
+        for k in 0..3 {
+            assert!(
+                notes.contains(&format!("controller output {k} -> J{} DIN", k + 1)),
+                "{notes}"
+            );
+        }
+        assert!(notes.contains("wired in a star"), "{notes}");
+    }
+    // the light tools see the three outputs: WLED's bus table, one bus per output
+    let map = board.with_extension("leds.json");
+    let wled = dir.join("wled.json");
+    common::run_ok(
+        &[
+            "light",
+            map.to_str().unwrap(),
+            "--export-wled",
+            wled.to_str().unwrap(),
+        ],
+        test,
+    );
+    let buses: serde_json::Value =
+        serde_json::from_slice(&common::read(&dir.join("wled-buses.json"))).unwrap();
+    let ins = buses["hw"]["led"]["ins"].as_array().unwrap();
+    assert_eq!(ins.len(), 3);
+    let mut start = 0;
+    for (b, o) in ins.iter().zip(r["outputs"].as_array().unwrap()) {
+        assert_eq!(b["start"].as_u64(), Some(start));
+        assert_eq!(b["len"], o["leds"]);
+        assert_eq!(b["type"], 22);
+        start += o["leds"].as_u64().unwrap();
     }
 }
 

@@ -42,6 +42,9 @@ pub(crate) struct TermGeom {
     pub exit_stub: Option<DVec2>,
     /// On the face boundary (a hinge), not inside it (the connector).
     pub boundary: bool,
+    /// The stubs end on pads of this radius (the connector's DOUT at `entry_stub`, DIN at
+    /// `exit_stub`): copper every other link must clear.
+    pub pad_r: Option<f64>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -201,6 +204,19 @@ impl OrderProblem<'_> {
             dout_of: None,
         };
         let mut out: Vec<Copper> = self.obstacles.iter().map(|&(at, r)| plain(at, r)).collect();
+        // a connector's DOUT pad is the link arriving at it's own, its DIN pad the leaving one's
+        for (t, g) in self.terms.iter().enumerate() {
+            if let (Some(pr), Some(dout), Some(din)) = (g.pad_r, g.entry_stub, g.exit_stub) {
+                out.push(Copper {
+                    din_of: Some(Item::Term(t)),
+                    ..plain(dout, pr)
+                });
+                out.push(Copper {
+                    dout_of: Some(Item::Term(t)),
+                    ..plain(din, pr)
+                });
+            }
+        }
         for &it in tour {
             if let Item::Mod(m, f) = it {
                 let g = self.placed(m, f);
@@ -234,7 +250,9 @@ impl OrderProblem<'_> {
         let half = self.rules.trace_width / 2.0;
         let min_tt = self.rules.trace_width + self.rules.clearance;
         // the largest copper a link can meet, for pruning
-        let biggest = (self.obstacles.iter().map(|o| o.1)).fold(self.via_radius, f64::max);
+        let biggest = (self.obstacles.iter().map(|o| o.1))
+            .chain(self.terms.iter().filter_map(|t| t.pad_r))
+            .fold(self.via_radius, f64::max);
         let reach = biggest + half + self.rules.clearance;
         let boxes: Vec<crate::geom::Aabb> =
             links.iter().map(|l| crate::geom::Aabb::of(l)).collect();
@@ -654,6 +672,7 @@ mod tests {
                 entry_stub: None,
                 exit_stub: None,
                 boundary: true,
+                pad_r: None,
             },
             TermGeom {
                 entry: DVec2::new(30.0, 10.0),
@@ -661,6 +680,7 @@ mod tests {
                 entry_stub: None,
                 exit_stub: None,
                 boundary: true,
+                pad_r: None,
             },
         ];
         (mods, terms)

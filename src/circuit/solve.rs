@@ -341,6 +341,7 @@ fn terminals(ctx: &Ctx, task: &FaceTask, c: Option<&Rect>) -> (Vec<TermGeom>, Ve
                     entry_stub: Some(dout),
                     exit_stub: Some(din),
                     boundary: false,
+                    pad_r: Some(reach),
                 }
             }
             _ => TermGeom {
@@ -349,6 +350,7 @@ fn terminals(ctx: &Ctx, task: &FaceTask, c: Option<&Rect>) -> (Vec<TermGeom>, Ve
                 entry_stub: t.arrive.edge,
                 exit_stub: t.depart.edge,
                 boundary: true,
+                pad_r: None,
             },
         })
         .collect();

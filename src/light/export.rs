@@ -141,3 +141,42 @@ pub fn wled_ledmap(map: &LedMap, view: View, name: &str) -> String {
 fn json_str(s: &str) -> String {
     serde_json::to_string(s).unwrap_or_else(|_| "\"pcbend\"".into())
 }
+
+/// WLED's LED type of a WS2812B/SK6805 chain and its colour order GRB (WLED `wled00/const.h`:
+/// `TYPE_WS2812_RGB` 22, `COL_ORDER_GRB` 0).
+const WLED_TYPE_WS2812_RGB: u32 = 22;
+const WLED_ORDER_GRB: u32 = 0;
+
+/// The bus table of WLED's configuration (`cfg.json` `hw.led.ins`, as WLED's `cfg.cpp` reads
+/// it: `start`, `len`, `pin`, `order`, `rev`, `skip`, `type`) for a map whose LEDs are on
+/// several controller outputs: one bus per channel in channel order, starting where the
+/// previous one ends, so one DDP stream in the map's order lands on the right outputs. The
+/// `pin` lists are left empty for the user's GPIOs (WLED skips a bus without one). None when
+/// a channel's LEDs are not one stretch of the sequence (such an order cannot be one stream).
+pub fn wled_buses(map: &LedMap) -> Option<String> {
+    let mut runs: Vec<(usize, std::ops::Range<usize>)> = Vec::new();
+    for p in &map.parts {
+        match runs.last_mut() {
+            Some((c, r)) if *c == p.channel && r.end == p.leds.start => r.end = p.leds.end,
+            _ => runs.push((p.channel, p.leds.clone())),
+        }
+    }
+    // each channel once, in increasing order
+    if runs.windows(2).any(|w| w[0].0 >= w[1].0) {
+        return None;
+    }
+    let ins: Vec<String> = (runs.iter())
+        .map(|(_, r)| {
+            format!(
+                "{{\"start\":{},\"len\":{},\"pin\":[],\"order\":{WLED_ORDER_GRB},\"rev\":false,\"skip\":0,\"type\":{WLED_TYPE_WS2812_RGB}}}",
+                r.start,
+                r.len()
+            )
+        })
+        .collect();
+    Some(format!(
+        "{{\"hw\":{{\"led\":{{\"total\":{},\"ins\":[{}]}}}}}}\n",
+        map.len(),
+        ins.join(",")
+    ))
+}

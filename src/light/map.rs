@@ -47,6 +47,32 @@ fn wrong_file_hint(path: &Path, text: &str) -> Option<String> {
     Some(hint)
 }
 
+/// The parts of a map whose LEDs carry their controller output (`pcbend --outputs`): one per
+/// run of LEDs on one channel, each limited to its share of the board's limit (its LEDs'
+/// full-white current over the whole board's, as the run's report gives each output), so
+/// every output at its limit keeps the board's power network within its limits.
+fn channel_parts(map: &LedMap, limit_a: Option<f64>) -> Vec<PartInfo> {
+    let amps: Vec<f64> = map.channel_amps().iter().map(|c| c.iter().sum()).collect();
+    let total: f64 = amps.iter().sum();
+    let mut parts: Vec<PartInfo> = Vec::new();
+    for (i, l) in map.leds.iter().enumerate() {
+        let ch = l.channel.unwrap_or(0);
+        match parts.last_mut() {
+            Some(p) if p.channel == ch => p.leds.end = i + 1,
+            _ => parts.push(PartInfo {
+                leds: i..i + 1,
+                channel: ch,
+                limit_a: None,
+            }),
+        }
+    }
+    for p in &mut parts {
+        let mine: f64 = amps[p.leds.clone()].iter().sum();
+        p.limit_a = limit_a.map(|l| if total > 0.0 { l * mine / total } else { l });
+    }
+    parts
+}
+
 /// A position of the map as the renderer's single-precision vector.
 pub fn v3(p: [f64; 3]) -> Vec3 {
     Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32)
@@ -195,6 +221,9 @@ impl LedMap {
         let mut map = Self::from_parts(leds, raw.mesh, raw.color_order).map_err(bad)?;
         map.limit_a = raw.limit_a;
         map.parts[0].limit_a = raw.limit_a;
+        if map.leds.iter().any(|l| l.channel.is_some()) {
+            map.parts = channel_parts(&map, raw.limit_a);
+        }
         Ok(map)
     }
 
@@ -293,5 +322,36 @@ impl LedMap {
         } else {
             (lo, hi)
         }
+    }
+}
+
+#[cfg(test)]
+mod channel_tests {
+    use super::*;
+
+    /// A map whose LEDs carry their output loads as one part per channel, each limited to its
+    /// LEDs' share of the board's limit.
+    #[test]
+    fn channels_become_parts_with_their_share_of_the_limit() {
+        let led = |i: usize, ch: usize, ma: f64| MapLed {
+            index: i,
+            channel: Some(ch),
+            channel_ma: Some([ma; 3]),
+            ..MapLed::default()
+        };
+        let file = LedMapFile {
+            format: crate::ledmap::FORMAT.into(),
+            units: "mm".into(),
+            color_order: "GRB".into(),
+            limit_a: Some(1.0),
+            leds: vec![led(0, 0, 10.0), led(1, 0, 10.0), led(2, 1, 20.0)],
+            mesh: MapMesh::default(),
+        };
+        let m = LedMap::parse(&serde_json::to_string(&file).unwrap()).unwrap();
+        assert_eq!(m.parts.len(), 2);
+        assert_eq!((m.parts[0].leds.clone(), m.parts[0].channel), (0..2, 0));
+        assert_eq!((m.parts[1].leds.clone(), m.parts[1].channel), (2..3, 1));
+        assert!((m.parts[0].limit_a.unwrap() - 0.5).abs() < 1e-12);
+        assert!((m.parts[1].limit_a.unwrap() - 0.5).abs() < 1e-12);
     }
 }

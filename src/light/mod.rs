@@ -242,7 +242,9 @@ pub struct LightArgs {
     /// Write a CSV of LED positions and normals.
     #[arg(long, value_name = "FILE")]
     pub export_csv: Option<PathBuf>,
-    /// Write a WLED 2D ledmap.json (projection along --view).
+    /// Write a WLED 2D ledmap.json (projection along --view); a map on several controller
+    /// outputs (`pcbend --outputs`, an assembly) also gets FILE-buses.json, the bus table
+    /// (start and length per output) of WLED's cfg.json, GPIOs left to fill in.
     #[arg(long, value_name = "FILE")]
     pub export_wled: Option<PathBuf>,
     /// Write an xLights 3D custom model (.xmodel; node numbers in chain order).
@@ -517,6 +519,21 @@ fn run(a: &LightArgs) -> Result<(), LightError> {
     }
     if let Some(p) = &a.export_wled {
         write_file(p, wled_ledmap(&map, a.view, &map_name(&a.map)).as_bytes())?;
+        // a map on several outputs also gets WLED's bus table, FILE-buses.json beside it
+        if map.parts.len() > 1 {
+            let buses = export::wled_buses(&map).ok_or_else(|| {
+                LightError::Usage(
+                    "--export-wled: a channel's LEDs are not one stretch of the sequence, so no WLED bus table fits; list the assembly's parts channel by channel".into(),
+                )
+            })?;
+            let stem = p
+                .file_stem()
+                .map_or("wled".into(), |s| s.to_string_lossy().into_owned());
+            write_file(
+                &p.with_file_name(format!("{stem}-buses.json")),
+                buses.as_bytes(),
+            )?;
+        }
     }
     if let Some(p) = &a.export_xlights {
         xlights::write_xmodel(&map, &map_name(&a.map), p)?;

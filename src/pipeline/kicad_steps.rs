@@ -44,6 +44,51 @@ pub(crate) fn drc(d: &Design, cfg: &Config, rep: &mut Report) -> Result<(), Erro
     Ok(())
 }
 
+/// Wire sizes for a feed (PHYSICAL-FACTS, connector ratings: JST XH class contacts 3 A on
+/// AWG 22; installer guides: 18 AWG for distribution, 16–14 AWG for long runs).
+const FEED_WIRE: &str = "AWG 22 (3 A, as JST XH-class contacts are rated)";
+const TRUNK_WIRE: &str = "18 AWG, 16-14 AWG for long runs (installer guides)";
+
+/// The order notes' table of controller outputs (`--outputs`): which controller output goes
+/// to which header, what each header's supply pins carry, the wire for it and how to feed them.
+fn outputs_note(rep: &Report) -> String {
+    let mut s = String::from(
+        "\nController outputs and power feeds\n\
+         ----------------------------------\n",
+    );
+    let scale = rep.power.as_ref().map_or(1.0, |p| {
+        if p.full_white_a > 0.0 {
+            p.limit_a / p.full_white_a
+        } else {
+            1.0
+        }
+    });
+    for o in &rep.outputs {
+        let leds = match (o.first_led, o.last_led) {
+            (Some(a), Some(b)) => format!("LEDs {a}-{b}"),
+            _ => "no LEDs".into(),
+        };
+        s += &format!(
+            "  controller output {} -> {} DIN (face {}, {leds}, {} LEDs, up to {:.0} frames/s)\n",
+            o.channel, o.connector, o.face, o.leds, o.fps_max
+        );
+        if let Some(a) = o.feed_a {
+            s += &format!(
+                "      {} VCC/GND: {:.2} A at the board's limit ({a:.2} A at full white); wire {FEED_WIRE}\n",
+                o.connector,
+                a * scale
+            );
+        }
+    }
+    if let Some(p) = &rep.power {
+        s += &format!(
+            "  Power: one 5 V supply of at least {:.1} A, wired in a star to every header's VCC and GND ({TRUNK_WIRE}); never join two supplies' V+: the VCC plane is one net across the hinges.\n\n",
+            p.limit_a
+        );
+    }
+    s
+}
+
 /// `--fab DIR`: the fabrication package of every written board, with the fold-order hint
 /// (and, for the panel, its order note) in the order notes.
 pub(crate) fn fab(
@@ -56,7 +101,10 @@ pub(crate) fn fab(
         return Ok(());
     };
     let t = Instant::now();
-    let hint = crate::guide::fold_order(&d.mesh, &d.sheet, support);
+    let mut hint = crate::guide::fold_order(&d.mesh, &d.sheet, support);
+    if d.circuit.as_ref().is_some_and(|c| c.feeds.explicit) {
+        hint = outputs_note(rep) + &hint;
+    }
     let panel_note = (d.panel.as_ref()).map(|p| crate::panel::order_note(p) + &hint);
     let mut files = Vec::new();
     for (i, w) in written_boards(d, cfg).iter().enumerate() {

@@ -131,7 +131,7 @@ fn outputs_of(c: &crate::pipeline::Circuit, sheet: &crate::unfold::Sheet) -> Vec
                 .sum();
             let power = c.power.as_ref();
             OutputReport {
-                channel: f.channel + 1,
+                channel: f.channel,
                 connector: format!("J{}", f.channel + 1),
                 patch: f.patch + 1,
                 face: f.face,
