@@ -191,7 +191,42 @@ fn validator() {
     }
 }
 
+/// The nodal solve of one rail (`power::nodal`): random trees (each node's parent drawn from
+/// the nodes before it) with a feed at every 200th node, best of 5.
+fn power_network() {
+    use pcbend::testing::power::{NodeIn, solve};
+    println!("power network, one rail solved exactly (tree elimination), best of 5");
+    println!("{:>9} {:>6} {:>10}", "nodes", "feeds", "solve ms");
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    for n in [81usize, 2_500, 100_000, 1_000_000] {
+        let nodes: Vec<NodeIn> = (0..n)
+            .map(|i| NodeIn {
+                parent: (i > 0).then(|| (next() % i as u64) as usize),
+                g_parent: 50.0 + (next() % 100) as f64,
+                g_source: if i % 200 == 0 { 200.0 } else { 0.0 },
+                inject: -0.02,
+            })
+            .collect();
+        let mut best = f64::INFINITY;
+        for _ in 0..5 {
+            let t = Instant::now();
+            let s = solve(&nodes, 5.0).expect("every tree has a feed");
+            best = best.min(ms(t));
+            let fed: f64 = s.from_source.iter().sum();
+            assert!((fed - 0.02 * n as f64).abs() < 1e-6 * n as f64);
+        }
+        println!("{n:>9} {:>6} {best:>10.3}", n.div_ceil(200));
+    }
+}
+
 fn main() {
+    power_network();
     validator();
     placer();
     light();

@@ -115,6 +115,9 @@ pub mod testing {
     pub mod ledmap {
         pub use crate::ledmap::{build, json, object, ring::boundary_loops};
     }
+    pub mod power {
+        pub use crate::power::nodal::{NodeIn, Solved, solve};
+    }
     pub mod pipeline {
         pub use crate::pipeline::{build_board, build_diffuser, compute, load_module, orient_open};
     }

@@ -23,7 +23,7 @@
 //!
 //! The board's limit is full white scaled by the tightest of these.
 
-mod nodal;
+pub(crate) mod nodal;
 
 use serde::Serialize;
 

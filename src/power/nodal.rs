@@ -10,7 +10,7 @@
 
 /// One node of the tree, in an order where every node comes after its parent.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct NodeIn {
+pub struct NodeIn {
     /// Index of the parent node (None for the root; earlier in the list otherwise).
     pub parent: Option<usize>,
     /// Conductance to the parent, S.
@@ -24,7 +24,7 @@ pub(crate) struct NodeIn {
 /// The solved rail: each node's voltage, the current from each node's parent into it, and
 /// the current from the source into each node.
 #[derive(Clone, Debug, PartialEq)]
-pub(crate) struct Solved {
+pub struct Solved {
     pub v: Vec<f64>,
     pub from_parent: Vec<f64>,
     pub from_source: Vec<f64>,
@@ -32,7 +32,7 @@ pub(crate) struct Solved {
 
 /// Solves the rail with every source at `v_source`. None when some part of the tree has no
 /// source (the system is singular there).
-pub(crate) fn solve(nodes: &[NodeIn], v_source: f64) -> Option<Solved> {
+pub fn solve(nodes: &[NodeIn], v_source: f64) -> Option<Solved> {
     let n = nodes.len();
     let mut d = vec![0.0f64; n];
     let mut b = vec![0.0f64; n];
