@@ -394,3 +394,42 @@ fn check(mesh: &str, max: &str, patches: usize, test: &str, fab: bool) {
         );
     }
 }
+
+/// A patch board the frame cannot hold (star-024 at 150×150, dihedral: patch 2 has no
+/// straight edge for two tabs) is left out of the panel with a warning naming it; the run
+/// succeeds and every patch board is still written.
+#[test]
+fn a_board_the_frame_cannot_hold_is_left_out_with_a_warning() {
+    let test = "panel_leaves_out";
+    // the OBJ copy: its vertex order unfolds to the board that breaks
+    let Some(mesh) = common::paper_mesh("star-024").map(|p| p.with_extension("obj")) else {
+        common::skip_no_mesh(test, "star-024");
+        return;
+    };
+    let dir = common::scratch(test);
+    let board = dir.join("s.kicad_pcb");
+    let r = common::run_report(
+        &mesh,
+        &board,
+        &[
+            "--max-board",
+            "150x150",
+            "--heuristic",
+            "dihedral",
+            "--panel",
+        ],
+        test,
+    );
+    let n = r["patches"].as_u64().unwrap();
+    let warned: Vec<&str> = (r["warnings"].as_array().unwrap().iter())
+        .filter_map(|w| w.as_str())
+        .filter(|w| w.contains("left out of the panel"))
+        .collect();
+    assert_eq!(warned.len(), 1, "{}", r["warnings"]);
+    assert!(warned[0].contains("patch board 2"), "{}", warned[0]);
+    assert_eq!(r["panel"]["boards"].as_u64(), Some(n - 1));
+    for k in 1..=n {
+        assert!(dir.join(format!("s-p{k}.kicad_pcb")).is_file());
+    }
+    assert!(dir.join("s-panel.kicad_pcb").is_file());
+}

@@ -48,7 +48,7 @@ pub fn compute(
     secs.fill = t.elapsed().as_secs_f64();
     d.patch_boards = crate::patches::split(&d.board, &d.sheet);
     if cfg.panel {
-        d.panel = Some(panel_of(&d, name, cfg)?);
+        d.panel = panel_of(&d, name, cfg, warnings)?;
     }
     let t = Instant::now();
     d.connectivity = Some(connected(&d, cfg)?);
@@ -104,15 +104,51 @@ pub(super) fn connected(
     Ok(rep)
 }
 
-/// The fab panel of a design's patch boards (of its one board when it has one patch).
-fn panel_of(d: &Design, name: &str, cfg: &Config) -> Result<crate::panel::Panel, Error> {
-    let boards: Vec<&Board> = if d.patch_boards.is_empty() {
-        vec![&d.board]
+/// The fab panel of a design's patch boards (of its one board when it has one patch). The
+/// panel is an extra (every board is written on its own anyway): a board the frame cannot
+/// hold — no straight edge for two tabs, or held only through boards that are not — is left
+/// out with a warning, and without any board left there is no panel.
+fn panel_of(
+    d: &Design,
+    name: &str,
+    cfg: &Config,
+    warnings: &mut Vec<String>,
+) -> Result<Option<crate::panel::Panel>, Error> {
+    use crate::panel::PanelError;
+    let mut keep: Vec<(usize, &Board)> = if d.patch_boards.is_empty() {
+        vec![(0, &d.board)]
     } else {
-        d.patch_boards.iter().map(|p| &p.board).collect()
+        d.patch_boards.iter().map(|p| (p.patch, &p.board)).collect()
     };
     let name = format!("{name}-panel");
-    Ok(crate::panel::build(&boards, &name, &cfg.rules)?)
+    while !keep.is_empty() {
+        let boards: Vec<&Board> = keep.iter().map(|k| k.1).collect();
+        let (k, why) = match crate::panel::build(&boards, &name, &cfg.rules) {
+            Ok(p) => return Ok(Some(p)),
+            Err(PanelError::TooFewTabs { board, found, need }) => (
+                board - 1,
+                format!(
+                    "it has {found} place(s) for a tab (a straight edge of at least {need:.1} mm facing a rail or a neighbour), it needs 2"
+                ),
+            ),
+            Err(PanelError::Loose { board }) => (
+                board - 1,
+                "its tabs only reach boards the frame does not hold".to_string(),
+            ),
+            Err(e) => return Err(e.into()),
+        };
+        let (patch, b) = keep.remove(k);
+        warnings.push(format!(
+            "--panel: {} left out of the panel ({why}): order it on its own",
+            if d.patch_boards.is_empty() {
+                "the board".to_string()
+            } else {
+                format!("patch board {} ({})", patch + 1, b.name)
+            }
+        ));
+    }
+    warnings.push("--panel: no board fits a panel frame, so no panel was written".into());
+    Ok(None)
 }
 
 /// The chamfered support of the design's mesh (every hinge edge bevelled by its rigid width),
