@@ -167,19 +167,18 @@ fn an_unreachable_goal_names_its_limit() {
     assert!(!board.exists());
 }
 
-/// dome-081 (small modules) with `--outputs auto --brightness 0.5 --min-fps 60`: the
+/// `--outputs auto --brightness 0.5 --min-fps 60` (small modules) on a paper mesh: the
 /// object may draw half of full white, every output refreshes at 60 Hz or more, and at that
 /// brightness no hinge track is over its ampacity and every LED has its minimum supply;
 /// every output reads back from its header.
-#[test]
-fn auto_outputs_bring_the_dome_to_half_white_at_60_fps() {
-    let test = "auto_outputs_dome";
-    let Some(mesh) = common::paper_mesh("dome-081") else {
-        common::skip_no_mesh(test, "dome-081");
+fn auto_half_white_at_60_fps(name: &str) {
+    let test = format!("auto_outputs_{name}");
+    let Some(mesh) = common::paper_mesh(name) else {
+        common::skip_no_mesh(&test, name);
         return;
     };
-    let dir = common::scratch(test);
-    let board = dir.join("dome.kicad_pcb");
+    let dir = common::scratch(&test);
+    let board = dir.join(format!("{name}.kicad_pcb"));
     let r = common::run_report(
         &mesh,
         &board,
@@ -191,7 +190,7 @@ fn auto_outputs_bring_the_dome_to_half_white_at_60_fps() {
             "--min-fps",
             "60",
         ],
-        test,
+        &test,
     );
     let n = check_outputs(&board, &r);
     let p = &r["power"];
@@ -219,4 +218,16 @@ fn auto_outputs_bring_the_dome_to_half_white_at_60_fps() {
         "{p}"
     );
     assert!(n > 1);
+}
+
+#[test]
+fn auto_outputs_bring_the_dome_to_half_white_at_60_fps() {
+    auto_half_white_at_60_fps("dome-081");
+}
+
+/// The same on sqtorus-048 (2,400 LEDs, about two minutes): run by hand.
+#[test]
+#[ignore]
+fn auto_outputs_bring_the_square_torus_to_half_white_at_60_fps() {
+    auto_half_white_at_60_fps("sqtorus-048");
 }
