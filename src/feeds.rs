@@ -245,12 +245,7 @@ fn greedy_cuts(
     weight: &[f64],
     eligible: &dyn Fn(usize) -> bool,
 ) -> Option<BTreeSet<usize>> {
-    let index: std::collections::BTreeMap<usize, usize> = p
-        .faces
-        .iter()
-        .enumerate()
-        .map(|(i, f)| (f.face, i))
-        .collect();
+    let index = p.face_index();
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); p.faces.len()];
     for h in &p.hinges {
         children[index[&h.parent]].push(index[&h.child]);

@@ -184,12 +184,7 @@ pub(crate) fn analyse(
     // the tightest (allowed / actual) ratio at full white, and what sets it
     let mut k_best = (f64::INFINITY, "none");
     for (pi, p) in sheet.patches.iter().enumerate() {
-        let index: std::collections::BTreeMap<usize, usize> = p
-            .faces
-            .iter()
-            .enumerate()
-            .map(|(i, f)| (f.face, i))
-            .collect();
+        let index = p.face_index();
         let mut nodes: [Vec<nodal::NodeIn>; 2] = [0, 1].map(|rail| {
             (p.faces.iter())
                 .map(|f| nodal::NodeIn {

@@ -141,6 +141,13 @@ pub struct Patch {
 }
 
 impl Patch {
+    /// Each mesh face of the patch → its position in `faces` (the DFS order).
+    pub fn face_index(&self) -> std::collections::BTreeMap<usize, usize> {
+        (self.faces.iter().enumerate())
+            .map(|(i, f)| (f.face, i))
+            .collect()
+    }
+
     /// Turns the patch about the sheet origin by `a` radians (counter-clockwise): every
     /// face's map to the sheet, its triangles and its hinges' frames.
     pub fn rotate(&mut self, a: f64) {
