@@ -108,16 +108,21 @@ fn led_map_paths(cfg: &Config) -> [PathBuf; 2] {
 }
 
 /// Files an earlier run left that this run's outputs make wrong: the LED map beside a board
-/// that has no LEDs now (it would describe LEDs that are not there). They are removed only
+/// that has no LEDs now (it would describe LEDs that are not there), and the panel of a run
+/// whose `--panel` found no board a frame can hold. They are removed only
 /// after the new set is written, so a failed run leaves every earlier file as it was.
 pub(crate) fn stale(d: &Design, cfg: &Config) -> Vec<PathBuf> {
     let no_leds = d.circuit.as_ref().is_none_or(|c| c.leds.is_empty());
+    let mut out: Vec<PathBuf> = Vec::new();
     if no_leds {
-        led_map_paths(cfg)
-            .into_iter()
-            .filter(|p| p.exists())
-            .collect()
-    } else {
-        Vec::new()
+        out.extend(led_map_paths(cfg));
     }
+    // --panel asked for and no board fits a frame: an earlier run's panel is not this design's
+    if cfg.panel && d.panel.is_none() {
+        let p = crate::panel::board_path(&cfg.output);
+        out.push(p.with_extension("kicad_pro"));
+        out.push(p);
+    }
+    out.retain(|p| p.exists());
+    out
 }
