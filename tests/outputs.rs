@@ -73,7 +73,10 @@ fn three_outputs_each_read_back_from_their_header() {
         let notes = String::from_utf8(common::read(&fab.join("ico-order.txt"))).unwrap();
         for k in 0..3 {
             assert!(
-                notes.contains(&format!("controller output {k} -> J{} DIN", k + 1)),
+                notes.contains(&format!(
+                    "channel {k} (a controller output) -> J{} DIN",
+                    k + 1
+                )),
                 "{notes}"
             );
         }

@@ -198,7 +198,7 @@ pub(crate) fn emit(
             net += 1;
             let cable = cables.entry(feed.face).or_default();
             if feeds.explicit {
-                cable.push(format!("{} <- output {}", refs[ch], ch + 1));
+                cable.push(format!("{} <- channel {ch}", refs[ch]));
             } else {
                 if ch > 0 {
                     cable.push(format!("{} DIN <- {} DOUT", refs[ch], refs[ch - 1]));

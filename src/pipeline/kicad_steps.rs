@@ -69,7 +69,7 @@ fn outputs_note(rep: &Report) -> String {
             _ => "no LEDs".into(),
         };
         s += &format!(
-            "  controller output {} -> {} DIN (face {}, {leds}, {} LEDs, up to {:.0} frames/s)\n",
+            "  channel {} (a controller output) -> {} DIN (face {}, {leds}, {} LEDs, up to {:.0} frames/s)\n",
             o.channel, o.connector, o.face, o.leds, o.fps_max
         );
         if let Some(a) = o.feed_a {
