@@ -20,3 +20,11 @@ pub struct Led {
     /// Current of each colour channel at full brightness (mA), from the module data.
     pub channel_ma: Option<[f64; 3]>,
 }
+
+impl Led {
+    /// Its current at full white, A (0 without module data): what the power budget and
+    /// each output's report add up.
+    pub fn full_white_a(&self) -> f64 {
+        self.channel_ma.map_or(0.0, |c| c.iter().sum::<f64>()) / 1000.0
+    }
+}

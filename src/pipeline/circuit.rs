@@ -199,17 +199,11 @@ pub(super) fn feed_points(
 ) -> Vec<crate::power::FeedPoint> {
     (feeds.feeds.iter())
         .map(|f| crate::power::FeedPoint {
-            channel: f.channel,
             face: f.face,
             at: (layouts.iter())
                 .find(|l| l.face == f.face)
                 .and_then(|l| l.connector.as_ref())
-                .map_or_else(|| centroid(sheet, f.face), |r| r.centre),
+                .map_or_else(|| sheet.face(f.face).centroid(), |r| r.centre),
         })
         .collect()
-}
-
-fn centroid(sheet: &crate::unfold::Sheet, f: usize) -> glam::DVec2 {
-    let [a, b, c] = sheet.face(f).trimmed;
-    (a + b + c) / 3.0
 }

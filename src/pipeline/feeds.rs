@@ -31,10 +31,7 @@ pub(super) fn outputs(d: &mut Design, cfg: &Config, ask: Outputs) -> Result<(), 
 /// Every face's trimmed area: where LEDs go, before any is placed.
 fn area_weights(d: &Design) -> Vec<f64> {
     (0..d.mesh.faces.len())
-        .map(|f| {
-            let [a, b, c] = d.sheet.face(f).trimmed;
-            ((b - a).perp_dot(c - a) / 2.0).abs()
-        })
+        .map(|f| d.sheet.face(f).area())
         .collect()
 }
 

@@ -109,7 +109,7 @@ fn design(rep: &mut Report, d: &Design, cfg: &Config) -> Result<(), Error> {
     });
     if let Some(c) = &d.circuit {
         rep.power = c.power.as_ref().map(|a| a.report.clone());
-        rep.outputs = outputs_of(c, &d.sheet);
+        rep.outputs = outputs_of(c);
         rep.leds = Some(c.counts.clone());
         rep.failures = Some(c.failures.clone());
         [rep.seconds.placer, rep.seconds.router, rep.seconds.verifier] = c.cpu;
@@ -120,15 +120,13 @@ fn design(rep: &mut Report, d: &Design, cfg: &Config) -> Result<(), Error> {
 /// One entry per controller output: its header, its LEDs in chain order, its current and
 /// frame rate. An output's `limit_a` is its share of the object's limit (its full white
 /// scaled as the whole object's is), so every output at its limit keeps every limit held.
-fn outputs_of(c: &crate::pipeline::Circuit, sheet: &crate::unfold::Sheet) -> Vec<OutputReport> {
+fn outputs_of(c: &crate::pipeline::Circuit) -> Vec<OutputReport> {
     (c.feeds.feeds.iter())
         .enumerate()
         .map(|(k, f)| {
             let on: Vec<&crate::circuit::Led> =
                 c.leds.iter().filter(|l| l.channel == f.channel).collect();
-            let full: f64 = (on.iter())
-                .map(|l| l.channel_ma.map_or(0.0, |m| m.iter().sum::<f64>()) / 1000.0)
-                .sum();
+            let full: f64 = (on.iter()).map(|l| l.full_white_a()).sum();
             let power = c.power.as_ref();
             OutputReport {
                 channel: f.channel,
@@ -147,7 +145,6 @@ fn outputs_of(c: &crate::pipeline::Circuit, sheet: &crate::unfold::Sheet) -> Vec
                 }),
             }
         })
-        .filter(|_| !sheet.patches.is_empty())
         .collect()
 }
 

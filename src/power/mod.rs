@@ -72,10 +72,9 @@ pub struct PowerReport {
     pub gnd_track_a: f64,
 }
 
-/// A header feeding the network: its output, its face and where its pins are on the sheet.
+/// A header feeding the network: its face and where its pins are on the sheet.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct FeedPoint {
-    pub channel: usize,
     pub face: usize,
     pub at: DVec2,
 }
@@ -125,7 +124,7 @@ impl Loads {
             channel_leds: vec![0; channels],
         };
         for x in leds {
-            l.face_a[x.face] += x.channel_ma.map_or(0.0, |c| c.iter().sum::<f64>()) / 1000.0;
+            l.face_a[x.face] += x.full_white_a();
             if let Some(n) = l.channel_leds.get_mut(x.channel) {
                 *n += 1;
             }
@@ -146,14 +145,8 @@ pub(crate) fn analyse(
     // Ω per square (the copper thickness is in mm)
     let rho_s = COPPER_RESISTIVITY / (rules.copper_thickness * 1e-3);
     let own = &loads.face_a;
-    let area = |f: usize| {
-        let [a, b, c] = sheet.face(f).trimmed;
-        ((b - a).perp_dot(c - a) / 2.0).abs().max(1e-9)
-    };
-    let centroid = |f: usize| {
-        let [a, b, c] = sheet.face(f).trimmed;
-        (a + b + c) / 3.0
-    };
+    let area = |f: usize| sheet.face(f).area().max(1e-9);
+    let centroid = |f: usize| sheet.face(f).centroid();
     // a plane path is never taken as a perfect conductor: a feed right at a centroid gets a
     // square's resistance
     let plane =

@@ -243,6 +243,20 @@ pub struct PlacedFace {
     pub depth: usize,
 }
 
+impl PlacedFace {
+    /// Area of the trimmed triangle, mm² (where the LEDs and the planes are).
+    pub fn area(&self) -> f64 {
+        let [a, b, c] = self.trimmed;
+        ((b - a).perp_dot(c - a) / 2.0).abs()
+    }
+
+    /// Centroid of the trimmed triangle on the sheet.
+    pub fn centroid(&self) -> DVec2 {
+        let [a, b, c] = self.trimmed;
+        (a + b + c) / 3.0
+    }
+}
+
 /// A hinge placed on the sheet; `origin + u·across + s·along` maps hinge-local points.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlacedHinge {
