@@ -81,6 +81,7 @@ pub mod exit {
 
     /// Prints a command-line parse error, or the help or version it stands for, and gives
     /// its code: USAGE for an error, OK for `--help` and `--version`.
+    #[cfg(feature = "cli")]
     pub fn of_clap(e: &clap::Error) -> i32 {
         let _ = e.print();
         if e.use_stderr() { USAGE } else { OK }

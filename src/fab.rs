@@ -250,10 +250,7 @@ pub(crate) fn write_package(
         .map(|e| e.path())
         .collect();
     files.sort();
-    let stem0 = board_path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "board".into());
+    let stem0 = board_stem(board_path);
     // only this board's layers: the folder may hold an earlier board's files
     files.retain(|p| {
         p.file_name()
@@ -266,13 +263,35 @@ pub(crate) fn write_package(
             std::fs::read(p).ok().map(|d| (name, d))
         })
         .collect();
-    let stem = board_path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "board".into());
+    let stem = board_stem(board_path);
     let zip = dir.join(format!("{stem}-gerbers.zip"));
-    let mut package: Vec<crate::output::OutFile> = vec![(zip, store_zip(&zip_entries))];
-    for (name, text) in [
+    let mut package: Vec<crate::output::OutFile> =
+        vec![(zip, crate::zip::archive(&zip_entries, false))];
+    package.extend(assembly_files(board_path, b, rules, assembly, dir));
+    // the one atomic writer: the package appears whole or not at all
+    crate::output::write_all(&package).map_err(|e| fail(e.to_string()))?;
+    let mut out = files.clone();
+    out.extend(package.into_iter().map(|(p, _)| p));
+    Ok(out)
+}
+
+fn board_stem(board_path: &Path) -> String {
+    (board_path.file_stem())
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "board".into())
+}
+
+/// The package's files written from the board model, no KiCad needed: JLCPCB and PCBWay BOM
+/// and CPL, and the order notes.
+pub(crate) fn assembly_files(
+    board_path: &Path,
+    b: &Board,
+    rules: &DesignRules,
+    assembly: &str,
+    dir: &Path,
+) -> Vec<crate::output::OutFile> {
+    let stem = board_stem(board_path);
+    [
         (format!("{stem}-bom-jlcpcb.csv"), jlc_bom(b)),
         (format!("{stem}-cpl-jlcpcb.csv"), jlc_cpl(b)),
         (format!("{stem}-bom-pcbway.csv"), pcbway_bom(b)),
@@ -281,81 +300,10 @@ pub(crate) fn write_package(
             format!("{stem}-order.txt"),
             order_notes(b, rules, &stem, assembly),
         ),
-    ] {
-        package.push((dir.join(name), text.into_bytes()));
-    }
-    // the one atomic writer: the package appears whole or not at all
-    crate::output::write_all(&package).map_err(|e| fail(e.to_string()))?;
-    let mut out = files.clone();
-    out.extend(package.into_iter().map(|(p, _)| p));
-    Ok(out)
-}
-
-fn crc32(data: &[u8]) -> u32 {
-    let mut c = 0xffff_ffffu32;
-    for &b in data {
-        c ^= b as u32;
-        for _ in 0..8 {
-            c = if c & 1 != 0 {
-                (c >> 1) ^ 0xedb8_8320
-            } else {
-                c >> 1
-            };
-        }
-    }
-    !c
-}
-
-/// A ZIP archive with stored (uncompressed) entries: every fab house accepts it, and it
-/// needs no compression library.
-pub(crate) fn store_zip(entries: &[(String, Vec<u8>)]) -> Vec<u8> {
-    let mut out = Vec::new();
-    let mut central = Vec::new();
-    for (name, data) in entries {
-        let off = out.len() as u32;
-        let crc = crc32(data);
-        let n = name.as_bytes();
-        let hdr = |sig: u32, central: bool| {
-            let mut h = Vec::new();
-            h.extend(sig.to_le_bytes());
-            if central {
-                h.extend(20u16.to_le_bytes()); // made by
-            }
-            h.extend(20u16.to_le_bytes()); // version needed
-            h.extend(0u16.to_le_bytes()); // flags
-            h.extend(0u16.to_le_bytes()); // stored
-            h.extend(0u16.to_le_bytes()); // time
-            h.extend(0x21u16.to_le_bytes()); // date 1980-01-01
-            h.extend(crc.to_le_bytes());
-            h.extend((data.len() as u32).to_le_bytes());
-            h.extend((data.len() as u32).to_le_bytes());
-            h.extend((n.len() as u16).to_le_bytes());
-            h.extend(0u16.to_le_bytes()); // extra
-            if central {
-                h.extend(0u16.to_le_bytes()); // comment
-                h.extend(0u16.to_le_bytes()); // disk
-                h.extend(0u16.to_le_bytes()); // internal attrs
-                h.extend(0u32.to_le_bytes()); // external attrs
-                h.extend(off.to_le_bytes());
-            }
-            h.extend(n);
-            h
-        };
-        out.extend(hdr(0x0403_4b50, false));
-        out.extend(data);
-        central.extend(hdr(0x0201_4b50, true));
-    }
-    let cd_off = out.len() as u32;
-    let cd_len = central.len() as u32;
-    out.extend(central);
-    out.extend(0x0605_4b50u32.to_le_bytes());
-    out.extend([0u8; 4]);
-    out.extend((entries.len() as u16).to_le_bytes());
-    out.extend((entries.len() as u16).to_le_bytes());
-    out.extend(cd_len.to_le_bytes());
-    out.extend(cd_off.to_le_bytes());
-    out.extend(0u16.to_le_bytes());
-    out
+    ]
+    .into_iter()
+    .map(|(name, text)| (dir.join(name), text.into_bytes()))
+    .collect()
 }
 
 #[cfg(test)]
@@ -370,22 +318,5 @@ mod tests {
         assert_eq!(cpl_angle(-90.0), "270.00");
         assert_eq!(cpl_angle(540.0), "180.00");
         assert_eq!(cpl_angle(359.99), "359.99");
-    }
-
-    #[test]
-    fn crc_matches_known_value() {
-        assert_eq!(crc32(b"123456789"), 0xcbf4_3926);
-    }
-
-    #[test]
-    fn zip_lists_its_entries() {
-        let z = store_zip(&[
-            ("a.txt".into(), b"hello".to_vec()),
-            ("b.gbr".into(), vec![1, 2, 3]),
-        ]);
-        assert_eq!(&z[0..4], &[0x50, 0x4b, 0x03, 0x04]);
-        let end = &z[z.len() - 22..];
-        assert_eq!(&end[0..4], &[0x50, 0x4b, 0x05, 0x06]);
-        assert_eq!(u16::from_le_bytes([end[10], end[11]]), 2);
     }
 }

@@ -5,6 +5,7 @@
 //! must land on its mesh vertex, every edge keep its length, and no two pieces of the flat
 //! board may touch.
 
+use crate::fmath::Det as _;
 use glam::{DVec2, DVec3};
 use serde::Serialize;
 
@@ -229,7 +230,7 @@ impl Fold<'_> {
         let axis = (b3 - a3).normalize();
         let n0 = pe.normal();
         let n1 = mesh.face_normal(h.child);
-        let ang = n0.cross(n1).dot(axis).atan2(n0.dot(n1));
+        let ang = n0.cross(n1).dot(axis).atan2_det(n0.dot(n1));
         Ok(Embed {
             o: pe.o + (pe.ex * across.x + pe.ey * across.y) * snap,
             ..pe

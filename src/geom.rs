@@ -3,6 +3,7 @@
 //! Accept/reject decisions (do two pieces of board touch?) use Shewchuk's
 //! adaptive predicates through the `robust` crate so they are exact for the given doubles.
 
+use crate::fmath::Det as _;
 use glam::{DVec2, DVec3};
 
 /// Sign of the turn a→b→c: > 0 counter-clockwise, < 0 clockwise, 0 collinear (exact).
@@ -225,7 +226,7 @@ pub fn circle_through(a: DVec2, b: DVec2, c: DVec2) -> Option<(DVec2, f64)> {
 
 /// `v` turned `a` radians counter-clockwise.
 pub fn rotate(v: DVec2, a: f64) -> DVec2 {
-    let (s, c) = a.sin_cos();
+    let (s, c) = a.sin_cos_det();
     DVec2::new(v.x * c - v.y * s, v.x * s + v.y * c)
 }
 

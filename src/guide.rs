@@ -2,6 +2,7 @@
 //! numbers shared by the support (engraved) and the board (bottom silkscreen), the connector
 //! pockets the support gets, and a hinge-order hint for the fab notes.
 
+use crate::fmath::Det as _;
 use glam::DVec2;
 
 use crate::board::{Board, Note};
@@ -88,7 +89,7 @@ fn text_box(text: &str, size: f64, at: DVec2, angle: f64) -> [DVec2; 4] {
     let pen = size * 0.15;
     let w = chars * size * CHAR_ADVANCE + pen;
     let h = size * (1.0 + LINE_PITCH * (lines.len().max(1) - 1) as f64) + pen;
-    let (sn, cs) = angle.to_radians().sin_cos();
+    let (sn, cs) = angle.to_radians().sin_cos_det();
     let turn = |v: DVec2| DVec2::new(v.x * cs - v.y * sn, v.x * sn + v.y * cs);
     [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
         .map(|(sx, sy)| at + turn(DVec2::new(sx * w / 2.0, sy * h / 2.0)))
@@ -108,7 +109,7 @@ fn longest_edge_angle(t: &[DVec2; 3]) -> f64 {
         .map(|i| t[(i + 1) % 3] - t[i])
         .max_by(|a, b| a.length_squared().total_cmp(&b.length_squared()))
         .unwrap_or(DVec2::X);
-    let mut a = e.y.atan2(e.x).to_degrees();
+    let mut a = e.y.atan2_det(e.x).to_degrees();
     if a <= -90.0 {
         a += 180.0;
     } else if a > 90.0 {

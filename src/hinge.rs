@@ -8,6 +8,7 @@
 //! with `s = 0` at the hinge centre and the ends at `±length/2`. The frame is right-handed,
 //! so shapes map to the sheet by `origin + u·across + s·along` without mirroring.
 
+use crate::fmath::Det as _;
 use glam::DVec2;
 use serde::Serialize;
 
@@ -114,12 +115,12 @@ impl HingeSpec {
             HingeKind::Full => self.outer,
             HingeKind::Half => self.inner,
         };
-        d + self.rigid_width(k) / (2.0 * (theta / 2.0).sin())
+        d + self.rigid_width(k) / (2.0 * (theta / 2.0).sin_det())
     }
     /// `d_θ` of the support chamfer: `h = d_θ·cos(θ/2)` deep on convex edges.
     pub fn chamfer_dtheta(&self, k: HingeKind, bend: f64) -> f64 {
         let theta = std::f64::consts::PI - bend;
-        self.rigid_width(k) / (2.0 * (theta / 2.0).sin())
+        self.rigid_width(k) / (2.0 * (theta / 2.0).sin_det())
     }
 
     /// Radius of the hinge-end arc of the torsion track(s), centred on the inner slot end.
@@ -373,7 +374,7 @@ mod tests {
         assert!((h.offset(HingeKind::Full, 0.0) - 3.2).abs() < 1e-12);
         assert!((h.offset(HingeKind::Half, 0.0) - 1.85).abs() < 1e-12);
         let o = h.offset(HingeKind::Full, std::f64::consts::FRAC_PI_2);
-        assert!((o - (1.0 + 2.2 / (std::f64::consts::FRAC_PI_4).sin())).abs() < 1e-12);
+        assert!((o - (1.0 + 2.2 / (std::f64::consts::FRAC_PI_4).sin_det())).abs() < 1e-12);
     }
 
     #[test]

@@ -19,6 +19,8 @@
 use serde::{Deserialize, Serialize};
 
 pub mod object;
+// `pcbend assemble` (light::tile) is its only user: a command-line tool
+#[cfg(feature = "cli")]
 pub(crate) mod ring;
 
 use crate::circuit::Led;

@@ -31,17 +31,20 @@
 // surface in `light/mod.rs`.
 mod board;
 mod circuit;
+mod clock;
 mod diffuser;
 mod error;
 mod fab;
 mod feeds;
 mod fill;
+mod fmath;
 mod foldback;
 mod geom;
 mod guide;
 mod hinge;
 mod kicad;
 mod ledmap;
+#[cfg(feature = "cli")]
 pub mod light;
 mod mesh;
 mod outline;
@@ -58,6 +61,7 @@ mod support;
 mod svg;
 mod testmesh;
 mod unfold;
+mod zip;
 
 /// Placer and router effort, seed and threads.
 pub use circuit::solve::SolveOptions;
@@ -70,7 +74,14 @@ pub use kicad::cli::DrcSummary;
 /// Read an OBJ, OFF or STL mesh in mm; a `Mesh` is validated (manifold, non-degenerate).
 pub use mesh::{Loaded, Mesh, load as load_mesh};
 /// The whole run (`run`), or its first stages for tools that stop early (`design`, `circuit`).
-pub use pipeline::{Circuit, Config, Design, Outputs, circuit, design, run};
+pub use pipeline::{
+    Circuit, Config, Design, InMemory, Outputs, circuit, design, run, run_in_memory,
+};
+
+/// A ZIP archive of `(name, bytes)` entries, deflated (the web page's download).
+pub fn zip_archive(entries: &[(String, Vec<u8>)]) -> Vec<u8> {
+    zip::archive(entries, true)
+}
 /// What a run measured: the `--report` JSON as data.
 pub use report::Report;
 /// The fab's rule set every stage reads (`--rules jlcpcb|pcbway|FILE.json`).
@@ -113,7 +124,9 @@ pub mod testing {
         pub use crate::kicad::write::board_text;
     }
     pub mod ledmap {
-        pub use crate::ledmap::{build, json, object, ring::boundary_loops};
+        #[cfg(feature = "cli")]
+        pub use crate::ledmap::ring::boundary_loops;
+        pub use crate::ledmap::{build, json, object};
     }
     pub mod power {
         pub use crate::power::nodal::{NodeIn, Solved, solve};

@@ -1,6 +1,7 @@
 //! Debug drawing of the sheet (`--dump-stages DIR`): trimmed faces with their mesh index,
 //! hinge tracks, and the Edge.Cuts outline, in millimetres (y up flipped for SVG).
 
+use crate::fmath::Det as _;
 use std::fmt::Write;
 
 use glam::DVec2;
@@ -63,7 +64,7 @@ pub(crate) fn sheet_svg(
     }
     for l in layouts {
         for r in l.modules.iter().chain(l.connector.iter()) {
-            let (c, sn) = (r.angle.cos(), r.angle.sin());
+            let (c, sn) = (r.angle.cos_det(), r.angle.sin_det());
             let h = r.size / 2.0;
             let pts: Vec<String> = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
                 .iter()

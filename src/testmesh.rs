@@ -7,6 +7,7 @@
 //! Every table is outward-facing (counter-clockwise seen from outside), in millimetres.
 //! Not part of the public API: hidden from the docs, may change with the tests.
 
+use crate::fmath::Det as _;
 use glam::DVec3;
 
 use crate::mesh::{Mesh, from_polygons};
@@ -233,8 +234,12 @@ pub fn torus(big: f64, small: f64, n: usize, m: usize) -> Mesh {
         let a = std::f64::consts::TAU * i as f64 / n as f64;
         for j in 0..m {
             let b = std::f64::consts::TAU * j as f64 / m as f64;
-            let r = big + small * b.cos();
-            v.push(DVec3::new(r * a.cos(), r * a.sin(), small * b.sin()));
+            let r = big + small * b.cos_det();
+            v.push(DVec3::new(
+                r * a.cos_det(),
+                r * a.sin_det(),
+                small * b.sin_det(),
+            ));
         }
     }
     let id = |i: usize, j: usize| (i % n) * m + (j % m);
@@ -255,8 +260,8 @@ pub fn tube(radius: f64, height: f64, n: usize, rows: usize) -> Mesh {
         for i in 0..n {
             let a = std::f64::consts::TAU * (i as f64 + 0.5 * (r % 2) as f64) / n as f64;
             v.push(DVec3::new(
-                radius * a.cos(),
-                radius * a.sin(),
+                radius * a.cos_det(),
+                radius * a.sin_det(),
                 height * r as f64 / rows as f64,
             ));
         }
@@ -313,6 +318,7 @@ pub fn star(radius: f64, spike: f64) -> Mesh {
     mesh(v, &f)
 }
 
+#[cfg(feature = "cli")]
 /// Deterministic synthetic map: a 40 mm cube, each side split into `k`×`k` quads (2 triangles
 /// each), with `n` LEDs scattered over the faces (LCG), chain order = generation order.
 pub fn synthetic_led_map(n: usize, k: usize) -> crate::light::LedMap {

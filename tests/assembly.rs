@@ -1,6 +1,8 @@
 //! Assemblies (`pcbend assemble`, `pcbend light ASSEMBLY.json`): several LED maps lit as one
 //! object — one LED sequence, one union mesh, one preview, DDP per channel, limits added up;
 //! and the paper's torus of four sqtorus tiles (§5.3).
+// checks on the host: std's trigonometry is fine here (clippy.toml)
+#![allow(clippy::disallowed_methods)]
 
 mod common;
 

@@ -8,6 +8,8 @@
 //! Run on the shipped example, the paper's dome (81 faces, 2000+ LEDs) and star (concave
 //! folds), through the library, and on the example through the CLI (flags, report, errors,
 //! determinism).
+// checks on the host: std's trigonometry is fine here (clippy.toml)
+#![allow(clippy::disallowed_methods)]
 
 mod common;
 

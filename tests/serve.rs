@@ -14,7 +14,7 @@ use std::process::{Child, Command, Stdio};
 use std::sync::mpsc::{Receiver, channel};
 use std::time::{Duration, Instant, SystemTime};
 
-/// The example icosahedron's LED map (224 LEDs), built into `dir`.
+/// The example icosahedron's LED map (225 LEDs), built into `dir`.
 fn ico_map(dir: &Path) -> PathBuf {
     let board = dir.join("ico.kicad_pcb");
     let ex = root().join("examples/icosahedron-35mm.off");
@@ -158,7 +158,7 @@ fn live_page_draws_the_leds_and_follows_shader_edits() {
     let dir = scratch("serve-live");
     let map = ico_map(&dir);
     let n = led_count(&map);
-    assert_eq!(n, 224, "the example's LED count");
+    assert_eq!(n, 225, "the example's LED count");
     let shader = dir.join("live.lua");
     write_shader(&shader, "function shade(led, t) return 1, 0, 0 end", 0);
     let rx = UdpSocket::bind("127.0.0.1:0").unwrap();

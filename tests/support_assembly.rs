@@ -4,6 +4,8 @@
 //! onto the connector face through the LED map) by the clearance; the board's bottom
 //! silkscreen names every face; DRC stays 0 / 0 with those texts. `--support-shell` hollows
 //! a closed support and refuses what it cannot do.
+// checks on the host: std's trigonometry is fine here (clippy.toml)
+#![allow(clippy::disallowed_methods)]
 
 mod common;
 

@@ -2,6 +2,7 @@
 //! numbers the LEDs and data nets, instantiates modules and the connector, lays the hinge
 //! copper, and adds the per-face vcc (F.Cu) and gnd (B.Cu) pours.
 
+use crate::fmath::Det as _;
 use std::collections::BTreeMap;
 
 use glam::DVec2;
@@ -250,7 +251,7 @@ fn add_connector(
                 };
                 // text runs outward, perpendicular to the pin row, clear of the pads
                 let half_len = 0.3 * label.len() as f64;
-                let ang = side.y.atan2(side.x).to_degrees();
+                let ang = side.y.atan2_det(side.x).to_degrees();
                 board.silk_bottom.push(crate::board::Note {
                     text: label,
                     at: *pos + side * (connector.pad_reach() + LABEL_GAP + half_len),

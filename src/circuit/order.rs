@@ -6,6 +6,7 @@
 //! trace crosses another or passes too near foreign copper, for (crossings, violations,
 //! length).
 
+use crate::fmath::Det as _;
 use glam::DVec2;
 
 use crate::geom::{point_segment_distance, segment_distance, segments_intersect};
@@ -347,7 +348,7 @@ impl OrderProblem<'_> {
                         nrm = d.perp();
                     }
                     let nrm = nrm.normalize();
-                    let rr = (need + 0.02) / (std::f64::consts::PI / 8.0).cos();
+                    let rr = (need + 0.02) / (std::f64::consts::PI / 8.0).cos_det();
                     let dir = d.normalize();
                     // points around the via from the side facing p to the side facing q
                     let pts = [-0.7f64, 0.0, 0.7].map(|s| {

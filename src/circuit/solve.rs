@@ -187,7 +187,7 @@ pub(crate) fn layout_face(
     loop {
         attempt += 1;
         let inp = place_input(task, module, connector, opts, count, attempt);
-        let t = std::time::Instant::now();
+        let t = crate::clock::Instant::now();
         let out = place::place(&inp);
         stats.seconds[0] += t.elapsed().as_secs_f64();
         stats.max_placed = stats.max_placed.max(out.max_tried);
@@ -212,7 +212,7 @@ pub(crate) fn layout_face(
                 ..stats
             });
         }
-        let t_route = std::time::Instant::now();
+        let t_route = crate::clock::Instant::now();
         let mods: Vec<ModGeom> = rects.iter().map(|r| module_geom(module, r)).collect();
         let Some((score, tour, terms, obstacles, conn)) = route_best(&ctx, task, &mods, conn)
         else {
@@ -221,7 +221,7 @@ pub(crate) fn layout_face(
         let prob = order_problem(&ctx, &mods, &terms, &obstacles, task);
         let routed = final_links(&prob, &tour, score, task);
         stats.seconds[1] += t_route.elapsed().as_secs_f64();
-        let t_verify = std::time::Instant::now();
+        let t_verify = crate::clock::Instant::now();
         let mut ok = false;
         match &routed {
             None => stats.router_failures += 1,

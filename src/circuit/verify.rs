@@ -4,6 +4,7 @@
 //! width, and requires every gnd via and every hinge gnd entry to lie in one piece. It also
 //! re-checks, segment by segment, that no two traces cross or come closer than the rules.
 
+use crate::fmath::Det as _;
 use glam::DVec2;
 use i_overlay::core::fill_rule::FillRule;
 use i_overlay::core::overlay_rule::OverlayRule;
@@ -53,8 +54,8 @@ fn disc(c: DVec2, r: f64) -> Vec<[f64; 2]> {
         .map(|i| {
             let a = std::f64::consts::TAU * i as f64 / 24.0;
             // circumscribed polygon: never smaller than the circle
-            let rr = r / (std::f64::consts::PI / 24.0).cos();
-            [c.x + rr * a.cos(), c.y + rr * a.sin()]
+            let rr = r / (std::f64::consts::PI / 24.0).cos_det();
+            [c.x + rr * a.cos_det(), c.y + rr * a.sin_det()]
         })
         .collect()
 }

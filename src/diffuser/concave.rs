@@ -25,6 +25,7 @@
 //! The condition is sufficient for two faces that share the edge. Faces that share only a
 //! vertex are not covered by it; the fold test ([`super::fold`]) checks those.
 
+use crate::fmath::Det as _;
 use glam::DVec2;
 
 use super::GRID;
@@ -88,7 +89,7 @@ pub(crate) fn limits(mesh: &Mesh, sheet: &Sheet) -> Vec<Vec<Limit>> {
                         inward: (b - a).normalize().perp(),
                         // as the board's own pull-back: past 172° the fold would need an
                         // unbounded one
-                        tan: (bend / 2.0).min(1.5).tan(),
+                        tan: (bend / 2.0).min(1.5).tan_det(),
                         hinge: hinged[e],
                         edge: k,
                     })
@@ -270,7 +271,7 @@ mod tests {
         let l = Limit {
             at: DVec2::ZERO,
             inward: DVec2::Y,
-            tan: (std::f64::consts::FRAC_PI_4).tan(),
+            tan: (std::f64::consts::FRAC_PI_4).tan_det(),
             hinge: false,
             edge: 0,
         };

@@ -154,6 +154,7 @@ pub(crate) fn check(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fmath::Det as _;
     use crate::testmesh;
     use crate::unfold::{Sheet, UnfoldOptions, unfold};
 
@@ -169,7 +170,7 @@ mod tests {
     fn setup(bend: f64, valley: bool, d: f64, height: f64) -> (Mesh, Sheet, Vec<Housing>) {
         let a = 40.0;
         let h = a * 3f64.sqrt() / 2.0;
-        let (s, c) = bend.to_radians().sin_cos();
+        let (s, c) = bend.to_radians().sin_cos_det();
         let z = if valley { 1.0 } else { -1.0 };
         // face 0 in z = 0 (normal +z), face 1 turned about the x axis
         let v = vec![

@@ -54,7 +54,7 @@ pub(crate) mod housing;
 pub(crate) mod pieces;
 pub(crate) mod solid;
 
-use std::time::Instant;
+use crate::clock::Instant;
 
 use glam::DVec2;
 use rayon::prelude::*;

@@ -10,6 +10,7 @@
 //! disc, so its grown shape is the Minkowski sum of the core with a circumscribed regular
 //! polygon: the convex hull of all pairwise sums.
 
+use crate::fmath::Det as _;
 use std::f64::consts::{PI, TAU};
 
 use glam::DVec2;
@@ -25,7 +26,7 @@ pub(crate) fn circle_sides(r: f64, max_error: f64) -> usize {
     if r <= 0.0 {
         return 8;
     }
-    let half = (r / (r + max_error)).acos();
+    let half = (r / (r + max_error)).acos_det();
     ((PI / half).ceil() as usize).max(8)
 }
 
@@ -33,7 +34,7 @@ pub(crate) fn circle_sides(r: f64, max_error: f64) -> usize {
 /// within `max_error`; counter-clockwise.
 pub(crate) fn rounded_hull(core: &[DVec2], r: f64, max_error: f64) -> Vec<DVec2> {
     let n = circle_sides(r, max_error);
-    let rr = r / (PI / n as f64).cos();
+    let rr = r / (PI / n as f64).cos_det();
     let mut pts = Vec::with_capacity(core.len() * n);
     for k in 0..n {
         let d = DVec2::from_angle(TAU * (k as f64 + 0.5) / n as f64) * rr;
@@ -56,7 +57,7 @@ pub(crate) fn flatten(path: &ArcPath, sagitta: f64) -> Vec<DVec2> {
         cur = s.end;
     }
     let max_angle = if r_min.is_finite() && r_min > sagitta {
-        2.0 * (1.0 - sagitta / r_min).acos()
+        2.0 * (1.0 - sagitta / r_min).acos_det()
     } else {
         0.2
     };
@@ -185,7 +186,7 @@ fn pad_piece(p: &Pad, at: DVec2, angle: f64) -> (Vec<DVec2>, f64) {
     };
     // the pad's own angle turns it about its centre in the footprint's (y down) frame,
     // counter-clockwise on screen like every KiCad angle
-    let (s, c) = p.angle.to_radians().sin_cos();
+    let (s, c) = p.angle.to_radians().sin_cos_det();
     let core = local
         .iter()
         .map(|q| {

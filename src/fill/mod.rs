@@ -20,6 +20,7 @@
 //! non-zero rule). Zones fill in parallel; the result is in zone order and each zone's
 //! computation is sequential, so the output does not depend on the thread count.
 
+use crate::fmath::Det as _;
 pub(crate) mod fracture;
 pub(crate) mod knockout;
 
@@ -113,7 +114,7 @@ impl Obstacles {
             .collect();
         let area = contours.overlay(&Vec::<Ring>::new(), OverlayRule::Subject, FillRule::EvenOdd);
         let by = rules.edge_clearance + EXTRA_CLEARANCE + sag + EDGE_JOIN_SAGITTA;
-        let step = 2.0 * (1.0 - EDGE_JOIN_SAGITTA / by).acos();
+        let step = 2.0 * (1.0 - EDGE_JOIN_SAGITTA / by).acos_det();
         let board = area
             .outline(&OutlineStyle::new(-by).line_join(LineJoin::Round(step)))
             .into_iter()
@@ -241,14 +242,14 @@ fn fill_zone(z: &Zone, obs: &Obstacles, rules: &DesignRules) -> ZoneFill {
         // (no second clip, which would litter the boundary with slivers), at the price of
         // the fill standing `sag` further back than KiCad's.
         let sag = OPENING_SAGITTA.min(half / 2.0);
-        let step = 2.0 * (1.0 - sag / (half + sag)).acos();
+        let step = 2.0 * (1.0 - sag / (half + sag)).acos_det();
         let eroded =
             cleared.outline(&OutlineStyle::new(-(half + sag)).line_join(LineJoin::Round(step)));
         // The dilation back rounds its arcs as coarsely as KiCad does (`max_error`): inscribed
         // chords only ever take copper away, and at an acute tip of a pour the opening's tip
         // moves by (radius error) / sin(half the tip angle), so fine arcs here left tips up to
         // 0.05 mm past KiCad's on the example board.
-        let back = 2.0 * (1.0 - rules.max_error.min(half / 2.0) / half).acos();
+        let back = 2.0 * (1.0 - rules.max_error.min(half / 2.0) / half).acos_det();
         eroded.outline(&OutlineStyle::new(half).line_join(LineJoin::Round(back)))
     } else {
         cleared

@@ -72,7 +72,7 @@ fn command(bin: &Path) -> Command {
 pub(crate) fn drc(board: &Path) -> Result<DrcSummary, CliError> {
     let bin = find().ok_or(CliError::NotInstalled)?;
     let report = board.with_extension("drc.json");
-    let t = std::time::Instant::now();
+    let t = crate::clock::Instant::now();
     let out = command(&bin)
         .args(["pcb", "drc", "--format", "json", "--severity-all", "-o"])
         .arg(&report)

@@ -11,6 +11,7 @@
 //! A footprint at sheet angle θ (CCW, y up) is written `(at X Y θ)`: KiCad's +θ is also CCW on
 //! screen, so the number is the same.
 
+use crate::fmath::Det as _;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -489,7 +490,7 @@ pub fn get(name: &str) -> Option<&'static Footprint> {
 
 /// Local (KiCad, y down) footprint point → sheet (y up) for a footprint at `at`, `angle_deg`.
 pub fn local_to_sheet(local: DVec2, at: DVec2, angle_deg: f64) -> DVec2 {
-    let (s, c) = angle_deg.to_radians().sin_cos();
+    let (s, c) = angle_deg.to_radians().sin_cos_det();
     DVec2::new(
         at.x + local.x * c + local.y * s,
         at.y + local.x * s - local.y * c,

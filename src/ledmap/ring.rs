@@ -10,13 +10,15 @@
 //! consistently oriented surfaces sharing a loop do) — so copy k+1's loop A lies on copy k's
 //! loop B and the copies join. A closed tile (no boundary) needs the centre given.
 
+use crate::fmath::Det as _;
 use glam::DVec3;
 
 use super::MapMesh;
 use super::object::{AssemblyFile, FORMAT, Part, Rigid3, SEAM_TOLERANCE_MM, Transform};
 
 /// Which controller output each copy's chain goes to.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Channels {
     /// Copy k on channel k: the chains run in parallel (the paper's four boards).
     #[default]
@@ -165,7 +167,7 @@ pub(crate) fn find_centre(
     // a right-handed (u, v, axis) frame, so R·u = cos·u + sin·v
     let u = axis.any_orthonormal_vector();
     let v = axis.cross(u);
-    let (c, s) = (deg.to_radians().cos(), deg.to_radians().sin());
+    let (c, s) = (deg.to_radians().cos_det(), deg.to_radians().sin_det());
     let det = (1.0 - c) * (1.0 - c) + s * s;
     if det < 1e-12 {
         return None; // a whole turn: every centre works, none is found
@@ -299,9 +301,11 @@ mod tests {
             let a = (i as f64 * 30.0).to_radians();
             for j in 0..m {
                 let b = (j as f64 * 360.0 / m as f64).to_radians();
-                let r = 100.0 + 20.0 * b.cos();
-                vertices
-                    .push((c + DVec3::new(r * a.cos(), r * a.sin(), 20.0 * b.sin())).to_array());
+                let r = 100.0 + 20.0 * b.cos_det();
+                vertices.push(
+                    (c + DVec3::new(r * a.cos_det(), r * a.sin_det(), 20.0 * b.sin_det()))
+                        .to_array(),
+                );
             }
         }
         let mut faces = Vec::new();

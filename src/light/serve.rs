@@ -3,8 +3,9 @@
 //! A small HTTP/1.1 server on `std::net` (one thread per connection; the page, its script and
 //! the map are tiny, and only a handful of browsers watch at once) serves:
 //!
-//! * `/` — the page (`web/index.html`), `/app.js` — its script (`web/app.js`, Canvas 2D, written
-//!   for pcbend: nothing is fetched from the internet);
+//! * `/` — the page (`web/index.html`), `/app.js` — its script (`web/app.js`), `/view.js` —
+//!   the renderer (`web/view.js`, Canvas 2D, written for pcbend, also the web page's 3D view:
+//!   nothing is fetched from the internet);
 //! * `/map` — the folded object as JSON ([`scene_json`]): mesh triangles, LED positions and
 //!   normals;
 //! * `/events` — server-sent events: `frame` (the RGB bytes of one frame, base64, chain order,
@@ -39,6 +40,7 @@ const NOTES_KEPT: usize = 32;
 
 const INDEX_HTML: &str = include_str!("web/index.html");
 const APP_JS: &str = include_str!("web/app.js");
+const VIEW_JS: &str = include_str!("web/view.js");
 
 /// Parses `--serve`'s value: `ADDR:PORT`, `HOST:PORT` or a bare `PORT` (on 127.0.0.1).
 pub fn parse_addr(s: &str) -> Result<SocketAddr, String> {
@@ -322,6 +324,7 @@ fn handle(stream: TcpStream, hub: &Hub, scene: &str, clients: &AtomicUsize) -> i
     match path.as_str() {
         "/" | "/index.html" => page("text/html; charset=utf-8", INDEX_HTML),
         "/app.js" => page("text/javascript; charset=utf-8", APP_JS),
+        "/view.js" => page("text/javascript; charset=utf-8", VIEW_JS),
         "/map" => page("application/json", scene),
         "/events" if !head_only => {
             if clients.fetch_add(1, Ordering::SeqCst) >= MAX_CLIENTS {
@@ -484,9 +487,12 @@ mod tests {
         assert!(page.contains("text/html") && page.contains("<script src=\"/app.js\">"));
         let js = get(addr, "GET /app.js HTTP/1.1\r\n\r\n");
         assert!(js.contains("text/javascript") && js.contains("EventSource"));
-        // nothing from the internet: the page and the script name no other host
-        assert!(!page.contains("http://") && !page.contains("https://"));
-        assert!(!js.contains("http://") && !js.contains("https://"));
+        let view = get(addr, "GET /view.js HTTP/1.1\r\n\r\n");
+        assert!(view.contains("text/javascript") && view.contains("PcbendView"));
+        // nothing from the internet: the page and the scripts name no other host
+        for text in [&page, &js, &view] {
+            assert!(!text.contains("http://") && !text.contains("https://"));
+        }
         let m = get(addr, "GET /map?x=1 HTTP/1.1\r\n\r\n");
         let body = m.split("\r\n\r\n").nth(1).unwrap();
         let v: serde_json::Value = serde_json::from_str(body).unwrap();

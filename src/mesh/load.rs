@@ -34,13 +34,22 @@ pub fn load(path: &Path, scale: f64) -> Result<Loaded, MeshError> {
         path: path.to_path_buf(),
         source,
     })?;
-    let format = detect(path, &bytes).ok_or_else(|| MeshError::UnknownFormat {
+    load_bytes(path, &bytes, scale)
+}
+
+/// [`load`] of a file already in memory; `path` names it in messages (and its extension
+/// helps tell the format).
+pub fn load_bytes(path: &Path, bytes: &[u8], scale: f64) -> Result<Loaded, MeshError> {
+    if !(scale.is_finite() && scale > 0.0) {
+        return Err(MeshError::BadScale { scale });
+    }
+    let format = detect(path, bytes).ok_or_else(|| MeshError::UnknownFormat {
         path: path.to_path_buf(),
     })?;
     let (mut vertices, polygons) = match format {
-        Format::Obj => parse_obj(path, &bytes)?,
-        Format::Off => parse_off(path, &bytes)?,
-        Format::Stl => parse_stl(path, &bytes)?,
+        Format::Obj => parse_obj(path, bytes)?,
+        Format::Off => parse_off(path, bytes)?,
+        Format::Stl => parse_stl(path, bytes)?,
     };
     for v in &mut vertices {
         *v *= scale;

@@ -2,6 +2,7 @@
 //! unfolder needs. Everything downstream works on a validated [`Mesh`]: 2-manifold (with or
 //! without boundary), consistently oriented, outward-facing when closed, no degenerate faces.
 
+use crate::fmath::Det as _;
 use glam::DVec3;
 
 /// One undirected mesh edge. `faces.0` traverses it as `v[0] -> v[1]` in its
@@ -54,7 +55,7 @@ impl Mesh {
                 .face_normal(f0)
                 .dot(self.face_normal(f1))
                 .clamp(-1.0, 1.0)
-                .acos(),
+                .acos_det(),
             _ => 0.0,
         }
     }
@@ -115,5 +116,6 @@ pub mod load;
 pub(crate) mod validate;
 
 pub(crate) use load::from_polygons;
+pub(crate) use load::load_bytes;
 pub use load::{Loaded, load};
 pub(crate) use validate::MeshError;

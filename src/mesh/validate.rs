@@ -8,6 +8,7 @@
 //! Face indices in errors refer to the *input* polygons (0-based), vertex indices to the
 //! input vertices (0-based). Unreferenced vertices are removed from the resulting mesh.
 
+use crate::fmath::Det as _;
 use std::collections::HashMap;
 use std::collections::VecDeque;
 use std::path::PathBuf;
@@ -160,7 +161,7 @@ fn min_angle_deg(p: [DVec3; 3]) -> f64 {
         let a = p[k];
         let u = p[(k + 1) % 3] - a;
         let v = p[(k + 2) % 3] - a;
-        let ang = u.cross(v).length().atan2(u.dot(v));
+        let ang = u.cross(v).length().atan2_det(u.dot(v));
         if ang.is_nan() {
             return f64::NAN;
         }

@@ -312,6 +312,7 @@ pub(crate) fn board_path(combined: &std::path::Path) -> std::path::PathBuf {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fmath::Det as _;
     use crate::geom::point_segment_distance;
 
     /// A counter-clockwise polygon as a closed board outline, with one via of net `net`
@@ -451,7 +452,7 @@ mod tests {
         let round: Vec<(f64, f64)> = (0..60)
             .map(|i| {
                 let a = i as f64 * std::f64::consts::TAU / 60.0;
-                (20.0 * a.cos(), 20.0 * a.sin())
+                (20.0 * a.cos_det(), 20.0 * a.sin_det())
             })
             .collect();
         let b = board(&round, "A");

@@ -19,6 +19,7 @@
 //! Each board gets up to `tabs_per_side` tabs per side, the shortest first; a board with
 //! fewer than two, or not held by the frame through its tabs, is an error naming it.
 
+use crate::fmath::Det as _;
 use glam::DVec2;
 
 use super::layout::Layout;
@@ -222,16 +223,16 @@ fn clip(a: DVec2, b: DVec2, lo: f64, hi: f64) -> Option<(DVec2, DVec2)> {
 /// tangent points on the edge and on the side, and the arc's midpoint.
 pub(crate) fn fillet(c: DVec2, s: DVec2, e: DVec2, r: f64) -> (DVec2, DVec2, DVec2) {
     let phi = s.angle_to(e).abs();
-    let t = r / (phi / 2.0).tan();
+    let t = r / (phi / 2.0).tan_det();
     let bis = (s + e).normalize();
-    let centre = c + bis * (r / (phi / 2.0).sin());
+    let centre = c + bis * (r / (phi / 2.0).sin_det());
     (c + e * t, centre - bis * r, c + s * t)
 }
 
 /// How far along the edge a fillet reaches at the steepest tilt allowed.
 fn fillet_reach(r: f64) -> f64 {
-    let phi = std::f64::consts::FRAC_PI_2 - MAX_TILT.atan();
-    r / (phi / 2.0).tan()
+    let phi = std::f64::consts::FRAC_PI_2 - MAX_TILT.atan_det();
+    r / (phi / 2.0).tan_det()
 }
 
 /// What one probe at `c` found.

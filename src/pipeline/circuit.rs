@@ -30,7 +30,8 @@ pub struct Circuit {
     pub power: Option<crate::power::Analysis>,
 }
 
-/// A progress bar over the faces, on a terminal only.
+/// A progress bar over the faces, on a terminal only (the `cli` feature).
+#[cfg(feature = "cli")]
 fn progress(faces: usize, show: bool) -> Option<indicatif::ProgressBar> {
     if !show {
         return None;
@@ -42,6 +43,21 @@ fn progress(faces: usize, show: bool) -> Option<indicatif::ProgressBar> {
     );
     b.set_prefix("placing and routing");
     Some(b)
+}
+
+/// Without a terminal there is no bar (a page shows the stages itself).
+#[cfg(not(feature = "cli"))]
+fn progress(_faces: usize, _show: bool) -> Option<NoBar> {
+    None
+}
+
+#[cfg(not(feature = "cli"))]
+struct NoBar;
+
+#[cfg(not(feature = "cli"))]
+impl NoBar {
+    fn inc(&self, _: u64) {}
+    fn finish_and_clear(&self) {}
 }
 
 /// Places, orders, routes and verifies every face (in parallel), then emits the board's
@@ -68,6 +84,8 @@ pub(super) fn solve_with(d: &mut Design, cfg: &Config, feeds: Feeds) -> Result<(
         &feeds.cuts(),
     );
     let bar = progress(tasks.len(), cfg.progress);
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    cfg.tell("placing and routing", 0, tasks.len());
     let results: Vec<_> = tasks
         .par_iter()
         .map(|t| {
@@ -75,6 +93,8 @@ pub(super) fn solve_with(d: &mut Design, cfg: &Config, feeds: Feeds) -> Result<(
             if let Some(b) = &bar {
                 b.inc(1);
             }
+            let n = 1 + done.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            cfg.tell("placing and routing", n, tasks.len());
             r
         })
         .collect::<Vec<_>>();

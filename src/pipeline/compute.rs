@@ -2,7 +2,7 @@
 //! connector re-root rule), the zone fills, patch boards and panel, the support solid and
 //! the diffuser.
 
-use std::time::Instant;
+use crate::clock::Instant;
 
 use crate::board::Board;
 use crate::error::Error;
@@ -32,6 +32,7 @@ pub fn compute(
     warnings: &mut Vec<String>,
 ) -> Result<(Design, Option<Support>, StageSeconds), Error> {
     let mut secs = StageSeconds::default();
+    cfg.tell("unfolding", 0, 0);
     let t = Instant::now();
     let mut d = design(mesh, name, cfg)?;
     secs.unfold = t.elapsed().as_secs_f64();
@@ -43,6 +44,7 @@ pub fn compute(
         crate::guide::number_faces(&mut d.board, &d.sheet);
     }
     secs.circuit = t.elapsed().as_secs_f64();
+    cfg.tell("filling zones", 0, 0);
     let t = Instant::now();
     d.board.zone_fills = crate::fill::fill_zones(&d.board, &cfg.rules);
     secs.fill = t.elapsed().as_secs_f64();
@@ -50,10 +52,14 @@ pub fn compute(
     if cfg.panel {
         d.panel = panel_of(&d, name, cfg, warnings)?;
     }
+    cfg.tell("checking connectivity", 0, 0);
     let t = Instant::now();
     d.connectivity = Some(connected(&d, cfg)?);
     secs.connectivity = t.elapsed().as_secs_f64();
     warnings.extend(warnings::of_design(&d));
+    if cfg.support.is_some() {
+        cfg.tell("building the support", 0, 0);
+    }
     let t = Instant::now();
     let support = match &cfg.support {
         Some(_) => {
@@ -208,6 +214,7 @@ pub fn build_diffuser(
     if cfg.diffuser.is_none() {
         return Ok(None);
     }
+    cfg.tell("building the diffuser", 0, 0);
     let Some(c) = &d.circuit else {
         return Err(diffuser_without_modules());
     };

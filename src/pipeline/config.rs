@@ -39,6 +39,10 @@ pub struct Config {
     pub outline_only: bool,
     /// Show a progress bar on a terminal.
     pub progress: bool,
+    /// Told each stage as it starts and how far the per-face work is (`stage`, `done`,
+    /// `total`; 0 of 0 for a stage without steps): the web page's progress bar. A plain
+    /// function, so a run stays `Send` and the page's import needs no state.
+    pub on_progress: Option<fn(stage: &str, done: usize, total: usize)>,
     /// Write the printable light diffuser (binary STL) here.
     pub diffuser: Option<PathBuf>,
     pub diffuser_options: DiffuserOptions,
@@ -99,6 +103,7 @@ impl Default for Config {
             solve: SolveOptions::default(),
             outline_only: false,
             progress: false,
+            on_progress: None,
             diffuser: None,
             diffuser_options: DiffuserOptions::default(),
             panel: false,
@@ -115,6 +120,13 @@ impl Config {
             input,
             output,
             ..Config::default()
+        }
+    }
+
+    /// Tells [`Config::on_progress`], if set, that `stage` is `done` of `total` steps on.
+    pub(crate) fn tell(&self, stage: &str, done: usize, total: usize) {
+        if let Some(f) = self.on_progress {
+            f(stage, done, total);
         }
     }
 

@@ -144,3 +144,14 @@ pub(crate) fn load(cfg: &Config, warnings: &mut Vec<String>) -> Result<Mesh, Err
     warnings.append(&mut loaded.warnings);
     orient_open(loaded.mesh, cfg.flip, warnings)
 }
+
+/// [`load`] of a mesh already in memory (`cfg.input` names it in messages).
+pub(crate) fn load_bytes(
+    cfg: &Config,
+    bytes: &[u8],
+    warnings: &mut Vec<String>,
+) -> Result<Mesh, Error> {
+    let mut loaded = mesh::load_bytes(&cfg.input, bytes, cfg.scale)?;
+    warnings.append(&mut loaded.warnings);
+    orient_open(loaded.mesh, cfg.flip, warnings)
+}

@@ -1,14 +1,14 @@
 //! The steps that run KiCad on the written boards: `--drc` on the boards that are ordered,
 //! `--fab` packages, and the run's failure when a checked board is not clean.
 
-use std::path::PathBuf;
-use std::time::Instant;
+use crate::clock::Instant;
+use std::path::{Path, PathBuf};
 
 use crate::error::Error;
 use crate::report::Report;
 use crate::support::Support;
 
-use super::outputs::written_boards;
+use super::outputs::{WrittenBoard, written_boards};
 use super::{Config, Design};
 
 /// `--drc`: `kicad-cli pcb drc` on the boards that are ordered: the one board of a
@@ -89,6 +89,38 @@ fn outputs_note(rep: &Report) -> String {
     s
 }
 
+/// Where each written board's fab package goes in `dir`, and the order notes' extra text
+/// (the fold-order hint, the outputs table, and for the panel its order note).
+fn packages<'a>(
+    d: &'a Design,
+    cfg: &Config,
+    support: Option<&Support>,
+    rep: &Report,
+    dir: &Path,
+) -> Vec<(WrittenBoard<'a>, PathBuf, String)> {
+    let mut hint = crate::guide::fold_order(&d.mesh, &d.sheet, support);
+    if d.circuit.as_ref().is_some_and(|c| c.feeds.explicit) {
+        hint = outputs_note(rep) + &hint;
+    }
+    let panel_note = (d.panel.as_ref()).map(|p| crate::panel::order_note(p) + &hint);
+    (written_boards(d, cfg).into_iter().enumerate())
+        .map(|(i, w)| {
+            // the combined board's package in DIR, every other board's in a folder of its
+            // own (their Gerbers share the prefix)
+            let sub = if i == 0 {
+                dir.to_path_buf()
+            } else {
+                dir.join(&w.board.name)
+            };
+            let note = match (&panel_note, w.panel) {
+                (Some(n), true) => n.clone(),
+                _ => hint.clone(),
+            };
+            (w, sub, note)
+        })
+        .collect()
+}
+
 /// `--fab DIR`: the fabrication package of every written board, with the fold-order hint
 /// (and, for the panel, its order note) in the order notes.
 pub(crate) fn fab(
@@ -101,33 +133,32 @@ pub(crate) fn fab(
         return Ok(());
     };
     let t = Instant::now();
-    let mut hint = crate::guide::fold_order(&d.mesh, &d.sheet, support);
-    if d.circuit.as_ref().is_some_and(|c| c.feeds.explicit) {
-        hint = outputs_note(rep) + &hint;
-    }
-    let panel_note = (d.panel.as_ref()).map(|p| crate::panel::order_note(p) + &hint);
     let mut files = Vec::new();
-    for (i, w) in written_boards(d, cfg).iter().enumerate() {
-        // the combined board's package in DIR, every other board's in a folder of its own
-        // (their Gerbers share the prefix)
-        let sub = if i == 0 {
-            dir.clone()
-        } else {
-            dir.join(&w.board.name)
-        };
-        let note = if w.panel { panel_note.as_deref() } else { None };
+    for (w, sub, note) in packages(d, cfg, support, rep, dir) {
         files.extend(crate::fab::write_package(
-            &w.path,
-            w.board,
-            &cfg.rules,
-            note.unwrap_or(&hint),
-            &sub,
+            &w.path, w.board, &cfg.rules, &note, &sub,
         )?);
     }
     rep.files
         .extend(files.iter().map(|p| p.display().to_string()));
     rep.seconds.fab = t.elapsed().as_secs_f64();
     Ok(())
+}
+
+/// The part of every fab package that needs no KiCad — BOMs, CPLs and order notes, laid out
+/// in `dir` as `--fab dir` lays them out — for a run without KiCad (the web page).
+pub(crate) fn assembly_files(
+    d: &Design,
+    cfg: &Config,
+    support: Option<&Support>,
+    rep: &Report,
+    dir: &Path,
+) -> Vec<crate::output::OutFile> {
+    (packages(d, cfg, support, rep, dir).into_iter())
+        .flat_map(|(w, sub, note)| {
+            crate::fab::assembly_files(&w.path, w.board, &cfg.rules, &note, &sub)
+        })
+        .collect()
 }
 
 /// The run fails (exit 8) when any board DRC checked has violations or unconnected items;

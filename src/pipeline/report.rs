@@ -164,13 +164,18 @@ fn support_summary(s: &Support, shell: Option<f64>) -> SupportSummary {
     }
 }
 
+/// The report as the `--report` file holds it (pretty JSON, one final newline).
+pub(crate) fn json(rep: &Report) -> Result<String, Error> {
+    serde_json::to_string_pretty(rep)
+        .map(|j| j + "\n")
+        .map_err(|e| Error::Internal(format!("the report does not serialise: {e}")))
+}
+
 /// Writes the report JSON (`--report`), all or nothing.
 pub(crate) fn write(cfg: &Config, rep: &Report) -> Result<(), Error> {
     let Some(path) = &cfg.report else {
         return Ok(());
     };
-    let json = serde_json::to_string_pretty(rep)
-        .map_err(|e| Error::Internal(format!("the report does not serialise: {e}")))?;
-    crate::output::write_one(path, (json + "\n").into_bytes())?;
+    crate::output::write_one(path, json(rep)?.into_bytes())?;
     Ok(())
 }

@@ -23,6 +23,7 @@
 //!
 //! The board's limit is full white scaled by the tightest of these.
 
+use crate::fmath::Det as _;
 pub(crate) mod nodal;
 
 use serde::Serialize;
@@ -95,7 +96,7 @@ pub struct Analysis {
 pub(crate) fn ipc2221_external(width: f64, thickness: f64, rise_c: f64) -> f64 {
     let mil = 1.0 / 0.0254;
     let area = (width * mil) * (thickness * mil);
-    0.048 * rise_c.powf(0.44) * area.powf(0.725)
+    0.048 * rise_c.powf_det(0.44) * area.powf_det(0.725)
 }
 
 /// What the budget needs from the parts.

@@ -3,6 +3,7 @@
 
 use super::check::is_degenerate;
 use super::{BUILD_DEGENERATE_REL, FLAT_EPS, MERGE_EPS, MIN_FEATURE, SupportError, TriMesh};
+use crate::fmath::Det as _;
 use crate::mesh::Mesh;
 use glam::DVec3;
 use std::collections::BTreeMap;
@@ -671,7 +672,7 @@ fn convex_ok(verts: &[DVec3], poly: &[usize], normal: DVec3) -> bool {
         if cr < -1e-9 * a.length() * b.length() {
             return false;
         }
-        turning += cr.atan2(a.dot(b));
+        turning += cr.atan2_det(a.dot(b));
         area += p(i).cross(p(i + 1)).dot(normal);
     }
     (turning - std::f64::consts::TAU).abs() < 1e-6 && area * 0.5 > MIN_FEATURE * MIN_FEATURE

@@ -18,6 +18,7 @@
 //!   nearest the centroid on ties. Every groove and pocket floor keeps [`MIN_WALL`] of
 //!   material before the ray straight down leaves the solid.
 
+use crate::fmath::Det as _;
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
@@ -589,7 +590,7 @@ fn exit_directions(s: &Surfaces, a: usize, from: &[DVec3], down: DVec3) -> Vec<D
         .filter(|&b| b != a && s.normal(b).dot(down) > 0.1)
         .filter_map(|b| {
             let d = (s.mesh.face_centroid(b) - c).normalize_or_zero();
-            let ang = d.dot(down).clamp(-1.0, 1.0).acos();
+            let ang = d.dot(down).clamp(-1.0, 1.0).acos_det();
             (ang <= MAX_TURN_DEG.to_radians()).then_some((ang, b, d))
         })
         .collect();

@@ -87,7 +87,7 @@ mod tests {
         let (bmin, bmax) = (b[0], b[2]);
         let dx = (bmin.x - amax.x).max(amin.x - bmax.x).max(0.0);
         let dy = (bmin.y - amax.y).max(amin.y - bmax.y).max(0.0);
-        dx.hypot(dy)
+        (dx * dx + dy * dy).sqrt()
     }
 
     #[test]

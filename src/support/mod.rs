@@ -44,6 +44,7 @@
 //! (the closed-2-manifold checker), [`stl`] (the STL writer); this file holds the public types
 //! and the build steps.
 
+use crate::fmath::Det as _;
 mod bevel;
 mod check;
 #[cfg(test)]
@@ -231,13 +232,13 @@ pub enum SupportError {
 /// angle `α` (`θ = π − α`).
 pub(crate) fn chamfer_distance(rigid_width: f64, bend_angle: f64) -> f64 {
     let theta = std::f64::consts::PI - bend_angle;
-    rigid_width / (2.0 * (theta / 2.0).sin())
+    rigid_width / (2.0 * (theta / 2.0).sin_det())
 }
 
 /// Depth `h = d_θ·cos(θ/2)` of the chamfer plane below the original edge.
 pub(crate) fn chamfer_depth(rigid_width: f64, bend_angle: f64) -> f64 {
     let theta = std::f64::consts::PI - bend_angle;
-    chamfer_distance(rigid_width, bend_angle) * (theta / 2.0).cos()
+    chamfer_distance(rigid_width, bend_angle) * (theta / 2.0).cos_det()
 }
 
 /// Points closer than this along an edge are the same point (mm).

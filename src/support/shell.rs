@@ -5,6 +5,7 @@
 use super::bevel::Builder;
 use super::check::is_degenerate;
 use super::{BUILD_DEGENERATE_REL, SupportError};
+use crate::fmath::Det as _;
 use crate::geom::point_triangle_distance;
 use crate::mesh::Mesh;
 use glam::DVec3;
@@ -167,7 +168,7 @@ pub(crate) fn winding(p: DVec3, tris: &[[DVec3; 3]]) -> f64 {
         let (la, lb, lc) = (a.length(), b.length(), c.length());
         let num = a.dot(b.cross(c));
         let den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
-        sum += 2.0 * num.atan2(den);
+        sum += 2.0 * num.atan2_det(den);
     }
     sum / (4.0 * std::f64::consts::PI)
 }

@@ -1,6 +1,7 @@
 //! Tests of the support builder: chamfer geometry, manifoldness, shells, errors, STL.
 
 use super::*;
+use crate::fmath::Det as _;
 use std::collections::HashMap;
 
 /// A `Mesh` (edges, face_edges) of an oriented face list, built by the loader's own
@@ -69,7 +70,7 @@ fn check_strip_depths_tol(m: &Mesh, b: &Built, hinges: &[SupportHinge], tol: f64
         let alpha = m.bend_angle(e);
         let theta = std::f64::consts::PI - alpha;
         let d = chamfer_distance(w[&e], alpha);
-        let expected = d * (theta / 2.0).cos();
+        let expected = d * (theta / 2.0).cos_det();
         let p = |i: usize| b.out.vertices[i];
         let n = (p(a0) - p(b0)).cross(p(a1) - p(b0)).normalize();
         for &ov in &m.edges[e].v {
@@ -179,8 +180,8 @@ fn cube_partial_corners() {
 
 /// A prism whose ridge (the edge (0,0,H)-(0,L,H)) has interior angle `theta`.
 fn ridge_prism(theta: f64, slant: f64, len: f64) -> (Mesh, usize) {
-    let h = slant * (theta / 2.0).cos();
-    let w = slant * (theta / 2.0).sin();
+    let h = slant * (theta / 2.0).cos_det();
+    let w = slant * (theta / 2.0).sin_det();
     let sec = [(-w, 0.0), (w, 0.0), (0.0, h)];
     let mut v = Vec::new();
     for &y in &[0.0, len] {
@@ -221,8 +222,8 @@ fn chamfer_depth_and_plane_cut_volume() {
             assert_eq!(b.strips.len(), 1);
             check_strip_depths(&m, &b, &hinges);
             // independent of Mesh::bend_angle: depth from the known interior angle
-            let d = w / (2.0 * (theta / 2.0).sin());
-            let expected = d * (theta / 2.0).cos();
+            let d = w / (2.0 * (theta / 2.0).sin_det());
+            let expected = d * (theta / 2.0).cos_det();
             let [b0, a0, a1, _] = b.strips[0].1;
             let p = |i: usize| b.out.vertices[i];
             let n = (p(a0) - p(b0)).cross(p(a1) - p(b0)).normalize();
@@ -235,7 +236,7 @@ fn chamfer_depth_and_plane_cut_volume() {
             }
             // single chamfer at convex corners = exact plane cut: removed ½ d² sin θ · L
             let removed = mesh_volume(&m) - b.out.signed_volume();
-            let exact = 0.5 * d * d * theta.sin() * 40.0;
+            let exact = 0.5 * d * d * theta.sin_det() * 40.0;
             assert!(
                 (removed - exact).abs() < 1e-6,
                 "{theta_deg}: {removed} vs {exact}"

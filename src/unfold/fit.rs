@@ -10,6 +10,7 @@
 //! A rotation is only ever *claimed* when the rotated hull really fits, so the search can miss
 //! a fit in a sliver of angles between samples but never reports one that is not there.
 
+use crate::fmath::Det as _;
 use glam::DVec2;
 
 use crate::geom::{Aabb, convex_hull, rotate};
@@ -86,7 +87,7 @@ fn candidates(hull: &[DVec2]) -> Vec<f64> {
         let d = hull[(i + 1) % hull.len()] - hull[i];
         if d.length() > 1e-9 {
             // rotate by -θ to lay this edge along x
-            out.push((-d.y.atan2(d.x)).rem_euclid(pi));
+            out.push((-d.y.atan2_det(d.x)).rem_euclid(pi));
         }
     }
     out.sort_by(f64::total_cmp);

@@ -2,6 +2,7 @@
 //! hinge snapping (children slide toward their parent so the gap between trimmed edges is
 //! exactly the hinge width), and the pieces whose clearances the unfolder checks.
 
+use crate::fmath::Det as _;
 use glam::{DVec2, DVec3};
 
 use crate::geom::offset_triangle;
@@ -108,7 +109,7 @@ pub(crate) fn thickness_pullback(mesh: &Mesh, e: usize, t: f64, tol: f64) -> f64
     }
     // a fold past 180° would need an infinite pull-back: the unfolder's overlap test and
     // the shrink fix deal with such faces (they cannot both carry board at the edge)
-    t * (bend / 2.0).min(1.5).tan() + tol
+    t * (bend / 2.0).min(1.5).tan_det() + tol
 }
 
 /// Offsets of the three edges of face `f`.
@@ -380,8 +381,9 @@ pub(crate) fn place(st: &EdgeState, tr: &Trims, root: usize) -> Result<Component
                 // deep, must keep the detour inset from the face's other edges
                 let end_data = spec.outer / 2.0 + st.rules.trace_edge_inset();
                 let clear = st.rules.detour_inset();
-                let need =
-                    |theta: f64| (clear + DATA_INSET_WIDE * theta.cos()) / theta.sin().max(1e-6);
+                let need = |theta: f64| {
+                    (clear + DATA_INSET_WIDE * theta.cos_det()) / theta.sin_det().max(1e-6)
+                };
                 let s_hi = (need(corner_angle(vmax)) - end_data - (ca.max(cb) - hi)).max(0.0);
                 let s_lo = (need(corner_angle(vmin)) - end_data - (lo - ca.min(cb))).max(0.0);
                 hi -= s_hi;
@@ -425,7 +427,7 @@ mod tests {
             DVec3::ZERO,
             DVec3::new(20.0, 0.0, 0.0),
             DVec3::new(10.0, -10.0, 0.0),
-            DVec3::new(10.0, 10.0 * bend.cos(), 10.0 * bend.sin()),
+            DVec3::new(10.0, 10.0 * bend.cos_det(), 10.0 * bend.sin_det()),
         ];
         let mut f = vec![[0, 2, 1], [0, 1, 3]];
         if flip {
@@ -449,7 +451,7 @@ mod tests {
             assert!(!m.is_convex(e));
             let got = thickness_pullback(&m, e, t, tol);
             assert!(
-                (got - (t * (beta / 2.0).tan() + tol)).abs() < 1e-9,
+                (got - (t * (beta / 2.0).tan_det() + tol)).abs() < 1e-9,
                 "{deg}°: {got}"
             );
             // the slab corner of face 0 at distance got − tol from the edge, t above it
@@ -460,9 +462,9 @@ mod tests {
                 (q - axis * q.dot(axis)).normalize()
             };
             let (d0, d1) = (inward(0), inward(1));
-            let free = d0.dot(d1).clamp(-1.0, 1.0).acos(); // π − β
+            let free = d0.dot(d1).clamp(-1.0, 1.0).acos_det(); // π − β
             let corner = d0 * (got - tol) + m.face_normal(0) * t;
-            let seen = corner.dot(m.face_normal(0)).atan2(corner.dot(d0));
+            let seen = corner.dot(m.face_normal(0)).atan2_det(corner.dot(d0));
             assert!((seen - free / 2.0).abs() < 1e-9, "{deg}°");
             // the same surface seen from the other side is a ridge: no pull-back
             let (m, e) = hinge_pair(beta, true);

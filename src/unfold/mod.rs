@@ -2,6 +2,7 @@
 //! geometry → cut the most-shared tree edge of conflicting pairs (or shrink a cut edge a
 //! little) → re-merge patches across cut edges while the result stays clear.
 
+use crate::fmath::Det as _;
 pub(crate) mod fit;
 pub(crate) mod layout;
 pub(crate) mod overlap;
@@ -152,7 +153,7 @@ impl Patch {
     /// face's map to the sheet, its triangles and its hinges' frames.
     pub fn rotate(&mut self, a: f64) {
         let r = layout::Rigid2 {
-            rot: DVec2::new(a.cos(), a.sin()),
+            rot: DVec2::new(a.cos_det(), a.sin_det()),
             t: DVec2::ZERO,
         };
         for f in &mut self.faces {

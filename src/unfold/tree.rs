@@ -4,7 +4,8 @@
 use crate::mesh::Mesh;
 
 /// How the unfolder ranks edges to keep as hinges.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Heuristic {
     /// Cut sharp folds first: hinges stay on flat edges, where half hinges fit.

@@ -1,6 +1,8 @@
 //! The copper and outline of a written `.kicad_pcb` read back as geometry: track pieces,
 //! vias, zone fills and the Edge.Cuts, all flattened to segments, and the smallest gaps
 //! between them — what a test compares with the design rules the board was made with.
+// a reader of the written board on the host: std's trigonometry is fine here (clippy.toml)
+#![allow(clippy::disallowed_methods)]
 
 use std::collections::BTreeMap;
 

@@ -6,6 +6,7 @@ use super::gaps::{LAT_EPS, fill_gaps};
 use super::obb::{Obb, sat};
 use super::tri::Tri;
 use super::tuning::PlaceTuning;
+use crate::fmath::Det as _;
 use glam::DVec2;
 
 /// Half extents and (centre, angle) state of a layout.
@@ -52,7 +53,7 @@ impl EdgeFrame {
         self.o + self.ex * x + self.ey * y
     }
     fn angle(&self) -> f64 {
-        self.ex.y.atan2(self.ex.x)
+        self.ex.y.atan2_det(self.ex.x)
     }
 }
 

@@ -1,6 +1,7 @@
 //! Oriented boxes and the separating-axis test (SAT) that every overlap check and push of the
 //! placer is built on.
 
+use crate::fmath::Det as _;
 use glam::DVec2;
 
 /// Extra push beyond the measured penetration, so solved layouts are strictly valid (mm).
@@ -8,7 +9,7 @@ pub(crate) const SLOP: f64 = 1e-6;
 
 /// Unit local axes (x, y) of a body rotated by `a` radians.
 pub(crate) fn rot(a: f64) -> (DVec2, DVec2) {
-    let (s, c) = a.sin_cos();
+    let (s, c) = a.sin_cos_det();
     (DVec2::new(c, s), DVec2::new(-s, c))
 }
 

@@ -1,6 +1,7 @@
 //! Tests of the placer: validity, determinism, density on the reference faces, forcing.
 
 use super::*;
+use crate::fmath::Det as _;
 
 fn equi(r: f64) -> [DVec2; 3] {
     // inradius r, centred at origin, CCW
@@ -8,7 +9,7 @@ fn equi(r: f64) -> [DVec2; 3] {
     let mut p = [DVec2::ZERO; 3];
     for (k, q) in p.iter_mut().enumerate() {
         let a = std::f64::consts::FRAC_PI_2 + k as f64 * std::f64::consts::TAU / 3.0;
-        *q = DVec2::new(a.cos(), a.sin()) * rc;
+        *q = DVec2::new(a.cos_det(), a.sin_det()) * rc;
     }
     p
 }

@@ -2,6 +2,7 @@
 //! inside the walls" step the solver and the relaxation share.
 
 use super::obb::SLOP;
+use crate::fmath::Det as _;
 use glam::DVec2;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
@@ -48,7 +49,7 @@ impl Tri {
 
     /// Direction angle of edge `i` (radians): the orientation of modules aligned with it.
     pub(crate) fn edge_angle(&self, i: usize) -> f64 {
-        self.t[i].y.atan2(self.t[i].x)
+        self.t[i].y.atan2_det(self.t[i].x)
     }
 
     /// Axis-aligned bounding box (min, max): the extent of the placer's grids.

@@ -2,6 +2,7 @@
 
 use super::*;
 use crate::board::PlacedFootprint;
+use crate::fmath::Det as _;
 
 /// Removes `(tstamp …)` groups (unquoted uuids are not lexpr-readable).
 fn strip_tstamps(s: &str) -> String {
@@ -160,7 +161,7 @@ fn pad_positions_match_kicad_formula() {
         for ang in [0.0f64, 90.0, 30.0, -45.0, 180.0] {
             let got = pad_positions(f, at, ang);
             let fpage = to_page(at);
-            let (s, c) = ang.to_radians().sin_cos();
+            let (s, c) = ang.to_radians().sin_cos_det();
             for (p, (num_, pos)) in f.pads.iter().zip(&got) {
                 assert_eq!(&p.number, num_);
                 // KICAD-NOTES §6: X = fx + px·cosθ + py·sinθ, Y = fy − px·sinθ + py·cosθ

@@ -1,6 +1,7 @@
 //! Unit tests of `validate`.
 
 use super::*;
+use crate::fmath::Det as _;
 
 fn v(x: f64, y: f64, z: f64) -> DVec3 {
     DVec3::new(x, y, z)
@@ -234,11 +235,11 @@ fn mobius_unorientable() {
     let mut vs = Vec::new();
     for i in 0..n {
         let t = std::f64::consts::TAU * i as f64 / n as f64;
-        let c = v(30. * t.cos(), 30. * t.sin(), 0.);
+        let c = v(30. * t.cos_det(), 30. * t.sin_det(), 0.);
         let d = v(
-            (t / 2.).cos() * t.cos(),
-            (t / 2.).cos() * t.sin(),
-            (t / 2.).sin(),
+            (t / 2.).cos_det() * t.cos_det(),
+            (t / 2.).cos_det() * t.sin_det(),
+            (t / 2.).sin_det(),
         );
         vs.push(c + 10. * d);
         vs.push(c - 10. * d);

@@ -1,0 +1,164 @@
+//! The web page (`web/`, built by `web/build.sh` into `web/dist/`) in a real headless
+//! Chromium: the repository served on loopback (a small static server here), the page opened
+//! with its test hook `?mesh=URL`, and what it made compared with the command line's run on the
+//! same mesh — the same board bytes (SHA-256), the same LED count, the same error line for a
+//! bad mesh.
+
+mod common;
+
+use common::browser::{Browser, chromium};
+use common::{bin, loud, root, scratch};
+use std::io::{BufRead, BufReader, Write};
+use std::net::{TcpListener, TcpStream};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The built page, or None (loudly skipped; on CI a failure: `.ci/run` builds it).
+fn dist(test: &str) -> Option<PathBuf> {
+    let d = root().join("web/dist");
+    if d.join("pcbend.wasm").is_file() {
+        return Some(d);
+    }
+    if std::env::var("CI").is_ok_and(|v| v == "true" || v == "1") {
+        panic!("{test}: web/dist/pcbend.wasm missing on CI (.ci/run runs bash web/build.sh)");
+    }
+    loud(&format!(
+        "SKIPPED {test}: the web page is not built (bash web/build.sh)"
+    ));
+    None
+}
+
+/// Serves the files under `dir` on 127.0.0.1 (GET only, one thread per connection) until the
+/// test ends; returns the address.
+fn serve(dir: PathBuf) -> String {
+    let l = TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = l.local_addr().unwrap().to_string();
+    std::thread::spawn(move || {
+        for s in l.incoming().flatten() {
+            let dir = dir.clone();
+            std::thread::spawn(move || {
+                let _ = answer(s, &dir);
+            });
+        }
+    });
+    addr
+}
+
+fn answer(mut s: TcpStream, dir: &Path) -> std::io::Result<()> {
+    let mut line = String::new();
+    let mut r = BufReader::new(s.try_clone()?);
+    r.read_line(&mut line)?;
+    loop {
+        let mut h = String::new();
+        if r.read_line(&mut h)? == 0 || h.trim().is_empty() {
+            break;
+        }
+    }
+    let path = line.split_whitespace().nth(1).unwrap_or("/");
+    let path = path.split('?').next().unwrap_or("/");
+    let file = dir.join(path.trim_start_matches('/'));
+    let ok = !path.contains("..") && file.is_file();
+    let (status, body) = if ok {
+        ("200 OK", std::fs::read(&file)?)
+    } else {
+        ("404 Not Found", b"not found".to_vec())
+    };
+    let kind = match file.extension().and_then(|e| e.to_str()) {
+        Some("html") => "text/html; charset=utf-8",
+        Some("js") => "text/javascript; charset=utf-8",
+        Some("wasm") => "application/wasm",
+        _ => "application/octet-stream",
+    };
+    write!(
+        s,
+        "HTTP/1.1 {status}\r\nContent-Type: {kind}\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
+        body.len()
+    )?;
+    s.write_all(&body)
+}
+
+fn sha256(p: &Path) -> String {
+    let out = Command::new("sha256sum")
+        .arg(p)
+        .output()
+        .expect("sha256sum");
+    String::from_utf8_lossy(&out.stdout)
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .to_string()
+}
+
+/// Opens the page on `query` and waits until it is done or failed; (status, dataset).
+fn page_run(exe: &Path, dir: &Path, addr: &str, query: &str) -> serde_json::Value {
+    let url = format!("http://{addr}/web/dist/index.html?{query}");
+    let mut b = Browser::open(exe, dir, &url);
+    b.wait_for(
+        "document.body.dataset.status",
+        300.0,
+        &format!("the page on {query}"),
+        |v| v == "done" || v == "error",
+    );
+    b.eval("Object.assign({}, document.body.dataset)")
+}
+
+#[test]
+fn the_page_makes_the_command_lines_board_and_its_errors() {
+    let test = "the_page_makes_the_command_lines_board_and_its_errors";
+    let Some(_) = dist(test) else { return };
+    let Some(exe) = chromium(test) else { return };
+    let dir = scratch("web-page");
+    let addr = serve(root());
+
+    // the command line on the shipped icosahedron, default options
+    let mesh = root().join("examples/icosahedron-35mm.off");
+    let board = dir.join("icosahedron-35mm.kicad_pcb");
+    let report = dir.join("icosahedron-35mm.json");
+    let out = Command::new(bin())
+        .args([mesh.to_str().unwrap(), "-o", board.to_str().unwrap(), "-q"])
+        .args(["--report", report.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rep: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+
+    let d = page_run(&exe, &dir, &addr, "mesh=/examples/icosahedron-35mm.off");
+    assert_eq!(d["status"], "done", "{d}");
+    assert_eq!(
+        d["boardSha256"].as_str().unwrap(),
+        sha256(&board),
+        "the page's board is the command line's, byte for byte"
+    );
+    assert_eq!(
+        d["leds"].as_str().unwrap().parse::<u64>().unwrap(),
+        rep["leds"]["final"].as_u64().unwrap()
+    );
+    eprintln!("the page: {} LEDs in {} s", d["leds"], d["seconds"]);
+
+    // a bad mesh: the command line's error line, word for word
+    let fixtures = root().join("tests/fixtures/meshes");
+    let cli = Command::new(bin())
+        .current_dir(&fixtures)
+        .args(["nonmanifold-edge.off", "-o"])
+        .arg(dir.join("bad.kicad_pcb"))
+        .output()
+        .unwrap();
+    assert!(!cli.status.success());
+    let stderr = String::from_utf8_lossy(&cli.stderr);
+    let line = stderr
+        .lines()
+        .rfind(|l| l.starts_with("pcbend: error:"))
+        .unwrap();
+    let d = page_run(
+        &exe,
+        &dir,
+        &addr,
+        "mesh=/tests/fixtures/meshes/nonmanifold-edge.off",
+    );
+    assert_eq!(d["status"], "error", "{d}");
+    assert_eq!(d["error"].as_str().unwrap(), line);
+}
