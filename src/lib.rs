@@ -16,7 +16,8 @@
 //!                 ├──► guide::{face_labels, pockets} ─► support::build_assembly_support ──► Support (TriMesh STL)
 //!                 └──► ledmap::build (with Sheet, Led) ──► LedMapFile (json, csv)
 //! Board ──► fill::fill_zones (R) ──► patches::split (one Board per patch) ──► panel::build (R, --panel) ──► kicad::board_files (R) ──┐
-//! TriMesh, LedMapFile, svg ────────────────────────────────────────────────────────────────────────────────────────────────────────┴──► output::write_all ──► kicad::cli (--drc) ──► fab (R, --fab; guide::fold_order)
+//! TriMesh, LedMapFile, svg, gltf::glb (--glb) ────────────────────────────────────────────────────────────────────────────────────┴──► output::write_all ──► kicad::cli (--drc) ──► fab (R, --fab; guide::fold_order)
+//!                the same files in memory (run_in_memory) ──► web/ (pcbend.wasm, no `cli` feature): the page's zip (zip), fab's BOM/CPL/notes
 //! NAME.leds.json ──► light (pcbend light: shaders, previews, DDP/serial, map exports); pcbend assemble (light::tile) ──► assembly file
 //! ```
 //!
@@ -40,6 +41,7 @@ mod fill;
 mod fmath;
 mod foldback;
 mod geom;
+mod gltf;
 mod guide;
 mod hinge;
 mod kicad;

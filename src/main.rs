@@ -127,6 +127,10 @@ struct BoardArgs {
     /// Write only the foldable outline (no LEDs, no copper).
     #[arg(long)]
     outline_only: bool,
+    /// Write the folded object as glTF 2.0 binary (any 3D viewer): every board piece at its
+    /// folded pose, every LED package, the support and the diffuser as their own nodes.
+    #[arg(long, value_name = "FILE.glb")]
+    glb: Option<PathBuf>,
     /// Write a printable light diffuser (binary STL): plates and folding strips in the board's outline, a housing over every LED module.
     #[arg(long, value_name = "FILE.stl")]
     diffuser: Option<PathBuf>,
@@ -189,6 +193,7 @@ fn make_board(cli: BoardArgs) -> i32 {
     cfg.solve.place_only = cli.place_only;
     cfg.outline_only = cli.outline_only;
     cfg.diffuser = cli.diffuser.clone();
+    cfg.glb = cli.glb.clone();
     cfg.diffuser_options.height = cli.diffuser_height;
     cfg.diffuser_options.strip = cli.diffuser_strip;
     cfg.diffuser_options.clearance = cli.diffuser_clearance;

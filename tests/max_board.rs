@@ -165,9 +165,17 @@ fn check_mesh(
     );
 }
 
+/// Fit and one chain across the seven patches. KiCad's DRC of these seven boards runs in
+/// `tests/panel.rs` (`dome_panel_of_seven_patch_boards`: the same run's boards, placed whole in
+/// the panel it checks), so here only patch 1 is checked, to keep CI within its time.
 #[test]
 fn dome_fits_150_by_150() {
-    check("dome-081", (150.0, 150.0), "dome_fits_150_by_150");
+    let test = "dome_fits_150_by_150";
+    let Some(p) = common::paper_mesh("dome-081") else {
+        common::skip_no_mesh(test, "dome-081");
+        return;
+    };
+    check_mesh(&p, "dome-081", (150.0, 150.0), &[], Some(&[1]), test);
 }
 
 /// Fit and one chain across the 13 patches, and every patch board DRC 0 / 0 as written

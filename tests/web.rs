@@ -7,7 +7,7 @@
 mod common;
 
 use common::browser::{Browser, chromium};
-use common::{bin, loud, root, scratch};
+use common::{bin, loud, root, run_ok, scratch};
 use std::io::{BufRead, BufReader, Write};
 use std::net::{TcpListener, TcpStream};
 use std::path::{Path, PathBuf};
@@ -114,15 +114,10 @@ fn the_page_makes_the_command_lines_board_and_its_errors() {
     let mesh = root().join("examples/icosahedron-35mm.off");
     let board = dir.join("icosahedron-35mm.kicad_pcb");
     let report = dir.join("icosahedron-35mm.json");
-    let out = Command::new(bin())
-        .args([mesh.to_str().unwrap(), "-o", board.to_str().unwrap(), "-q"])
-        .args(["--report", report.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    run_ok(
+        &[&s(&mesh), "-o", &s(&board), "-q", "--report", &s(&report)],
+        "the example",
     );
     let rep: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
 
@@ -161,4 +156,86 @@ fn the_page_makes_the_command_lines_board_and_its_errors() {
     );
     assert_eq!(d["status"], "error", "{d}");
     assert_eq!(d["error"].as_str().unwrap(), line);
+}
+
+/// The README's screenshot of the page after a run on the example (by hand: writes
+/// `docs/web-page.png`).
+#[test]
+#[ignore]
+fn screenshot_for_the_readme() {
+    let test = "screenshot_for_the_readme";
+    let Some(_) = dist(test) else { return };
+    let Some(exe) = chromium(test) else { return };
+    let dir = scratch("web-shot");
+    let addr = serve(root());
+    let url = format!("http://{addr}/web/dist/index.html?mesh=/examples/icosahedron-35mm.off");
+    let mut b = Browser::open(&exe, &dir, &url);
+    b.call(
+        "Emulation.setDeviceMetricsOverride",
+        serde_json::json!({ "width": 1280, "height": 720, "deviceScaleFactor": 1, "mobile": false }),
+    );
+    b.wait_for("document.body.dataset.status", 300.0, "the page", |v| {
+        v == "done"
+    });
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let b64 = dir.join("shot.b64");
+    std::fs::write(&b64, b.screenshot_base64()).unwrap();
+    let png = Command::new("base64").arg("-d").arg(&b64).output().unwrap();
+    assert!(png.status.success());
+    std::fs::write(root().join("docs/web-page.png"), png.stdout).unwrap();
+}
+
+/// Seconds in the page against the command line on one thread, same options (by hand:
+/// `cargo test --release --test web -- --ignored --nocapture page_against_the_command_line`).
+/// The paper meshes are copied into `web/dist/meshes/` to be served beside the page.
+#[test]
+#[ignore]
+fn page_against_the_command_line() {
+    let test = "page_against_the_command_line";
+    let Some(dist) = dist(test) else { return };
+    let Some(exe) = chromium(test) else { return };
+    let dir = scratch("web-timing");
+    let addr = serve(root());
+    let mut meshes = vec![root().join("examples/icosahedron-35mm.off")];
+    meshes.extend(common::paper_mesh("dome-081"));
+    std::fs::create_dir_all(dist.join("meshes")).unwrap();
+    for m in meshes {
+        let name = m.file_name().unwrap().to_string_lossy().into_owned();
+        std::fs::copy(&m, dist.join("meshes").join(&name)).unwrap();
+        let stem = m.file_stem().unwrap().to_string_lossy().into_owned();
+        let report = dir.join(format!("{stem}.json"));
+        let t = std::time::Instant::now();
+        let out = Command::new(bin())
+            .env("RAYON_NUM_THREADS", "1")
+            .arg(&m)
+            .arg("-o")
+            .arg(dir.join(format!("{stem}.kicad_pcb")))
+            .arg("--support")
+            .arg(dir.join(format!("{stem}-support.stl")))
+            .arg("--diffuser")
+            .arg(dir.join(format!("{stem}-diffuser.stl")))
+            .arg("--glb")
+            .arg(dir.join(format!("{stem}.glb")))
+            .arg("--report")
+            .arg(&report)
+            .arg("-q")
+            .output()
+            .unwrap();
+        let cli = t.elapsed().as_secs_f64();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let d = page_run(&exe, &dir, &addr, &format!("mesh=/web/dist/meshes/{name}"));
+        assert_eq!(d["status"], "done", "{d}");
+        assert_eq!(
+            d["boardSha256"].as_str().unwrap(),
+            sha256(&dir.join(format!("{stem}.kicad_pcb")))
+        );
+        eprintln!(
+            "{name}: {} LEDs; the page {} s, the command line on 1 thread {cli:.2} s (same options: support, diffuser, glb)",
+            d["leds"], d["seconds"]
+        );
+    }
 }

@@ -4,8 +4,8 @@
 // writes. Nothing is fetched but this page's own files and the mesh.
 //
 // Test hook: `index.html?mesh=URL` (same origin) fetches that mesh and runs with the options
-// in the query (`module=big`, `heuristic=perimeter`, `max_board=150x150`, `support=1`,
-// `support_shell=2`, `diffuser=1`). document.body.dataset then holds status (idle, running,
+// in the query (`module=big`, `heuristic=perimeter`, `max_board=150x150`, `support=0|1`,
+// `support_shell=2`, `diffuser=0|1`; support and diffuser are on unless 0). document.body.dataset then holds status (idle, running,
 // done, error), leds, board-sha256 (SHA-256 of the .kicad_pcb, hex), seconds (the run in the
 // worker), error (the command line's error line).
 'use strict';
@@ -34,9 +34,9 @@
     if (q.has('module')) $('module').value = q.get('module');
     if (q.has('heuristic')) $('heuristic').value = q.get('heuristic');
     if (q.has('max_board')) $('max_board').value = q.get('max_board');
-    $('support').checked = q.get('support') === '1';
+    if (q.has('support')) $('support').checked = q.get('support') === '1';
     if (q.has('support_shell')) $('support_shell').value = q.get('support_shell');
-    $('diffuser').checked = q.get('diffuser') === '1';
+    if (q.has('diffuser')) $('diffuser').checked = q.get('diffuser') === '1';
   }
 
   // ---------------------------------------------------------------- state
@@ -134,7 +134,8 @@
     zip = { name: h.zip.name, blob: new Blob([bytesOf(blob, h.zip)], { type: 'application/zip' }) };
     $('progress').value = 1;
     $('stage').textContent = `done in ${h.seconds.toFixed(1)} s`;
-    $('summary').textContent = [h.summary].concat(h.warnings.map((w) => `warning: ${w}`)).join('\n');
+    // the command line's summary (its warnings included), files and time last
+    $('summary').textContent = h.summary;
     data.leds = h.leds;
     data.seconds = h.seconds.toFixed(2);
     data.boardSha256 = await sha256(bytesOf(blob, board));

@@ -45,6 +45,9 @@ pub struct Config {
     pub on_progress: Option<fn(stage: &str, done: usize, total: usize)>,
     /// Write the printable light diffuser (binary STL) here.
     pub diffuser: Option<PathBuf>,
+    /// Write the folded object (board pieces, LED packages, support, diffuser) as glTF 2.0
+    /// binary here.
+    pub glb: Option<PathBuf>,
     pub diffuser_options: DiffuserOptions,
     /// Also write the fab panel `NAME-panel.kicad_pcb` (rails, tabs, mouse bites, tooling
     /// holes, fiducials) holding every patch board.
@@ -105,6 +108,7 @@ impl Default for Config {
             progress: false,
             on_progress: None,
             diffuser: None,
+            glb: None,
             diffuser_options: DiffuserOptions::default(),
             panel: false,
             outputs: None,
@@ -222,6 +226,15 @@ pub(crate) fn check_options(cfg: &Config) -> Result<(), Error> {
         return Err(crate::kicad::cli::CliError::NotInstalled.into());
     }
     crate::kicad::check_board_name(&cfg.output)?;
+    if let Some(p) = &cfg.glb
+        && p.extension().is_none_or(|e| e != "glb")
+    {
+        return Err(crate::output::OutputError::BadName {
+            path: p.clone(),
+            extension: "glb".into(),
+        }
+        .into());
+    }
     Ok(())
 }
 

@@ -78,20 +78,32 @@ pub(crate) fn files(
         files.push((path.clone(), data));
     }
     let [j, c] = led_map_paths(cfg);
+    let limit = (d.circuit.as_ref())
+        .and_then(|c| c.power.as_ref())
+        .map(|p| p.report.limit_a);
+    let mut map = crate::ledmap::build(&d.mesh, &d.sheet, leds, limit);
+    if d.circuit.as_ref().is_some_and(|c| c.feeds.explicit) {
+        crate::ledmap::number_channels(&mut map);
+    } else {
+        crate::ledmap::without_channels(&mut map);
+    }
     if !leds.is_empty() {
-        let limit = (d.circuit.as_ref())
-            .and_then(|c| c.power.as_ref())
-            .map(|p| p.report.limit_a);
-        let mut m = crate::ledmap::build(&d.mesh, &d.sheet, leds, limit);
-        if d.circuit.as_ref().is_some_and(|c| c.feeds.explicit) {
-            crate::ledmap::number_channels(&mut m);
-        } else {
-            crate::ledmap::without_channels(&mut m);
-        }
-        let json = crate::ledmap::json(&m)
+        let json = crate::ledmap::json(&map)
             .map_err(|e| Error::Internal(format!("the LED map does not serialise: {e}")))?;
         files.push((j, json.into_bytes()));
-        files.push((c, crate::ledmap::csv(&m).into_bytes()));
+        files.push((c, crate::ledmap::csv(&map).into_bytes()));
+    }
+    if let Some(path) = &cfg.glb {
+        let object = crate::gltf::Object {
+            mesh: &d.mesh,
+            sheet: &d.sheet,
+            leds: &map,
+            package: led_package(cfg)?,
+            thickness: cfg.rules.board_thickness,
+            support,
+            diffuser: diffuser.map(|df| &df.mesh),
+        };
+        files.push((path.clone(), crate::gltf::glb(&object)));
     }
     if let Some(dir) = &cfg.dump_stages {
         let layouts = d.circuit.as_ref().map_or(&[][..], |c| &c.layouts[..]);
@@ -99,6 +111,32 @@ pub(crate) fn files(
         files.push((dir.join(format!("{name}.sheet.svg")), svg.into_bytes()));
     }
     Ok(files)
+}
+
+/// The LED package the folded object shows: the LED part's courtyard box and height (a
+/// module without them: 1.5 mm square, 0.8 mm high, about an SK6805-EC15's size).
+fn led_package(cfg: &Config) -> Result<crate::gltf::Package, Error> {
+    use glam::DVec2;
+    let mut p = crate::gltf::Package {
+        min: DVec2::splat(-0.75),
+        max: DVec2::splat(0.75),
+        height: 0.8,
+    };
+    if cfg.outline_only {
+        return Ok(p);
+    }
+    let module = super::load_module(&cfg.module)?;
+    if let Some(part) = module.parts.iter().find(|p| p.led.is_some()) {
+        if let Some((a, b)) =
+            crate::kicad::footprint::get(&part.footprint).and_then(|f| f.courtyard())
+        {
+            (p.min, p.max) = (a, b);
+        }
+        if let Some(h) = &part.height {
+            p.height = h.mm;
+        }
+    }
+    Ok(p)
 }
 
 /// `NAME.leds.json` and `NAME.leds.csv` beside the board.

@@ -1,7 +1,6 @@
 //! Tests of the support builder: chamfer geometry, manifoldness, shells, errors, STL.
 
 use super::*;
-use crate::fmath::Det as _;
 use std::collections::HashMap;
 
 /// A `Mesh` (edges, face_edges) of an oriented face list, built by the loader's own

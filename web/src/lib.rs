@@ -91,7 +91,7 @@ impl Options {
         if self.auto_scale {
             c += " --auto-scale";
         }
-        c + &format!(" --report {n}.json")
+        c + &format!(" --glb {n}.glb --report {n}.json")
     }
 
     /// The run's configuration, as the command line would build it from those options.
@@ -128,6 +128,7 @@ impl Options {
             cfg.scale = s;
         }
         cfg.auto_scale = self.auto_scale;
+        cfg.glb = Some(PathBuf::from(format!("{n}.glb")));
         cfg.report = Some(PathBuf::from(format!("{n}.json")));
         Ok(cfg)
     }
@@ -257,8 +258,9 @@ fn readme(o: &Options) -> String {
          \n    {cmd}\n\n\
          (the board file is byte-identical). {n}.kicad_pcb is a KiCad 6+ board with its zones\n\
          filled; open it with {n}.kicad_pro (fp-lib-table and footprints/ hold its footprints).\n\
-         {n}.leds.json / .csv give every LED's 3D position in chain order; {n}.json is the\n\
-         report. fab/ has the assembly files for JLCPCB (BOM, CPL) and PCBWay, and the order\n\
+         {n}.leds.json / .csv give every LED's 3D position in chain order; {n}.glb is the\n\
+         folded object for any 3D viewer (board pieces, LEDs, support, diffuser); {n}.json is\n\
+         the report. fab/ has the assembly files for JLCPCB (BOM, CPL) and PCBWay, and the order\n\
          notes.\n\
          \n\
          Not here: Gerbers, drill files and the DRC. They come from KiCad: run\n\
@@ -305,6 +307,7 @@ mod tests {
             "icosahedron-35mm.leds.json",
             "icosahedron-35mm.leds.csv",
             "icosahedron-35mm.json",
+            "icosahedron-35mm.glb",
             "fab/icosahedron-35mm-bom-jlcpcb.csv",
             "fab/icosahedron-35mm-cpl-pcbway.csv",
             "fab/icosahedron-35mm-order.txt",
@@ -359,7 +362,7 @@ mod tests {
         .unwrap();
         assert_eq!(
             o.command_line(),
-            "pcbend dome.obj -o dome.kicad_pcb --module big --max-board 150x150 --support dome-support.stl --diffuser dome-diffuser.stl --report dome.json"
+            "pcbend dome.obj -o dome.kicad_pcb --module big --max-board 150x150 --support dome-support.stl --diffuser dome-diffuser.stl --glb dome.glb --report dome.json"
         );
     }
 }

@@ -2,7 +2,6 @@
 
 use super::*;
 use crate::board::PlacedFootprint;
-use crate::fmath::Det as _;
 
 /// Removes `(tstamp …)` groups (unquoted uuids are not lexpr-readable).
 fn strip_tstamps(s: &str) -> String {

@@ -1,7 +1,6 @@
 //! Unit tests of `validate`.
 
 use super::*;
-use crate::fmath::Det as _;
 
 fn v(x: f64, y: f64, z: f64) -> DVec3 {
     DVec3::new(x, y, z)
