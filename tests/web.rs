@@ -89,17 +89,19 @@ fn sha256(p: &Path) -> String {
         .to_string()
 }
 
-/// Opens the page on `query` and waits until it is done or failed; (status, dataset).
+/// Waits until the page is done or failed; its dataset.
+fn finished(b: &mut Browser, what: &str) -> serde_json::Value {
+    b.wait_for("document.body.dataset.status", 300.0, what, |v| {
+        v == "done" || v == "error"
+    });
+    b.eval("Object.assign({}, document.body.dataset)")
+}
+
+/// Opens the page on `query` and waits until it is done or failed; its dataset.
 fn page_run(exe: &Path, dir: &Path, addr: &str, query: &str) -> serde_json::Value {
     let url = format!("http://{addr}/web/dist/index.html?{query}");
     let mut b = Browser::open(exe, dir, &url);
-    b.wait_for(
-        "document.body.dataset.status",
-        300.0,
-        &format!("the page on {query}"),
-        |v| v == "done" || v == "error",
-    );
-    b.eval("Object.assign({}, document.body.dataset)")
+    finished(&mut b, &format!("the page on {query}"))
 }
 
 #[test]
@@ -121,8 +123,22 @@ fn the_page_makes_the_command_lines_board_and_its_errors() {
     );
     let rep: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
 
-    let d = page_run(&exe, &dir, &addr, "mesh=/examples/icosahedron-35mm.off");
+    let url = format!("http://{addr}/web/dist/index.html?mesh=/examples/icosahedron-35mm.off");
+    let mut b = Browser::open(&exe, &dir, &url);
+    let d = finished(&mut b, "the page on the example");
     assert_eq!(d["status"], "done", "{d}");
+    // the progress bar went through the stages, and over every face
+    let stages: Vec<&str> = d["stages"].as_str().unwrap().split(',').collect();
+    for s in [
+        "unfolding",
+        "placing and routing",
+        "filling zones",
+        "building the support",
+        "building the diffuser",
+    ] {
+        assert!(stages.contains(&s), "{s} not in {stages:?}");
+    }
+    assert_eq!(d["faces"], "20");
     assert_eq!(
         d["boardSha256"].as_str().unwrap(),
         sha256(&board),
@@ -133,6 +149,14 @@ fn the_page_makes_the_command_lines_board_and_its_errors() {
         rep["leds"]["final"].as_u64().unwrap()
     );
     eprintln!("the page: {} LEDs in {} s", d["leds"], d["seconds"]);
+    // Cancel stops a run (the worker is ended); the next run gives the same board
+    b.eval("document.getElementById('run').click(); document.getElementById('cancel').click(); 1");
+    let s = b.eval("[document.body.dataset.status, document.getElementById('stage').textContent]");
+    assert_eq!(s, serde_json::json!(["idle", "cancelled"]));
+    b.eval("document.getElementById('run').click(); 1");
+    let again = finished(&mut b, "the page's second run");
+    assert_eq!(again["boardSha256"], d["boardSha256"]);
+    drop(b); // one browser per profile folder
 
     // a bad mesh: the command line's error line, word for word
     let fixtures = root().join("tests/fixtures/meshes");

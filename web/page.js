@@ -7,7 +7,8 @@
 // in the query (`module=big`, `heuristic=perimeter`, `max_board=150x150`, `support=0|1`,
 // `support_shell=2`, `diffuser=0|1`; support and diffuser are on unless 0). document.body.dataset then holds status (idle, running,
 // done, error), leds, board-sha256 (SHA-256 of the .kicad_pcb, hex), seconds (the run in the
-// worker), error (the command line's error line).
+// worker), error (the command line's error line), stages (the stages the progress bar showed,
+// comma-separated), faces (faces placed and routed, as the bar counted them).
 'use strict';
 (function () {
   const $ = (id) => document.getElementById(id);
@@ -69,6 +70,8 @@
     data.status = 'running';
     delete data.leds;
     delete data.boardSha256;
+    data.stages = '';
+    data.faces = 0;
     $('summary').textContent = '';
     $('progress').removeAttribute('value');
     $('stage').textContent = 'starting…';
@@ -77,6 +80,8 @@
     worker.onmessage = (e) => {
       const m = e.data;
       if (m.type === 'progress') {
+        if (!data.stages.split(',').includes(m.stage)) data.stages = data.stages ? `${data.stages},${m.stage}` : m.stage;
+        if (m.total) data.faces = m.done;
         $('stage').textContent = m.total ? `${m.stage}: ${m.done} / ${m.total} faces` : `${m.stage}…`;
         if (m.total) $('progress').value = m.done / m.total; else $('progress').removeAttribute('value');
       } else if (m.type === 'done') {
