@@ -282,19 +282,26 @@ impl OrderProblem<'_> {
                 }
             }
         }
-        // every via / obstacle against every link, pruned by the link's box
+        // every via / obstacle against every link, pruned by the link's box. The copper is
+        // sorted by x once, so each link looks only at the slice within its box's x range:
+        // a face of n modules has some 3n pieces and n links, and the repair phase scores a
+        // tour O(n²) times, so the scan of all of it made sqtorus-048's long faces (some 50
+        // modules each) cost ten times the dome's per LED (issue 19). The pieces tested are
+        // those the box test keeps, so the score is unchanged.
         let n = tour.len();
-        let copper = self.copper(tour);
+        let mut copper = self.copper(tour);
+        copper.sort_unstable_by(|p, q| p.at.x.total_cmp(&q.at.x));
         for k in 0..links.len() {
             let (a, b) = (tour[k], tour[(k + 1) % n]);
             let bb = &boxes[k];
-            for c in copper.iter().filter(|c| c.foreign_to(a, b)) {
+            let from = copper.partition_point(|c| c.at.x < bb.min.x - reach);
+            let to = copper.partition_point(|c| c.at.x <= bb.max.x + reach);
+            for c in copper[from..to.max(from)]
+                .iter()
+                .filter(|c| c.foreign_to(a, b))
+            {
                 let p = c.at;
-                if p.x < bb.min.x - reach
-                    || p.x > bb.max.x + reach
-                    || p.y < bb.min.y - reach
-                    || p.y > bb.max.y + reach
-                {
+                if p.y < bb.min.y - reach || p.y > bb.max.y + reach {
                     continue;
                 }
                 for w in links[k].windows(2) {
