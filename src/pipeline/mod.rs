@@ -94,12 +94,12 @@ pub fn run_in_memory(cfg: &Config, mesh: &[u8]) -> Result<InMemory, Error> {
             .map(|(p, data)| (relative_name(&p), data)),
     );
     (rep.files).extend(out.iter().map(|(n, _)| n.clone()));
+    rep.seconds.total = t0.elapsed().as_secs_f64();
+    // the report last, listing itself as the command line's does
     if let Some(path) = &cfg.report {
         (rep.files).push(relative_name(path));
-        rep.seconds.total = t0.elapsed().as_secs_f64();
         out.push((relative_name(path), report::json(&rep)?.into_bytes()));
     }
-    rep.seconds.total = t0.elapsed().as_secs_f64();
     Ok(InMemory {
         report: rep,
         files: out,
