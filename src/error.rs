@@ -89,6 +89,12 @@ pub mod exit {
 }
 
 impl Error {
+    /// The line the command line prints for this error on stderr; the web page shows the
+    /// same line (its test compares them word for word).
+    pub fn line(&self) -> String {
+        format!("pcbend: error: {self}")
+    }
+
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Mesh(m) => match m {

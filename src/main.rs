@@ -169,7 +169,7 @@ fn make_board(cli: BoardArgs) -> i32 {
         Ok(r) => r,
         Err(e) => {
             let e = pcbend::Error::from(e);
-            eprintln!("pcbend: error: {e}");
+            eprintln!("{}", e.line());
             return e.exit_code();
         }
     };
@@ -210,7 +210,7 @@ fn make_board(cli: BoardArgs) -> i32 {
             exit::OK
         }
         Err(e) => {
-            eprintln!("pcbend: error: {e}");
+            eprintln!("{}", e.line());
             e.exit_code()
         }
     }

@@ -51,7 +51,7 @@ pub unsafe extern "C" fn pcbend_run(
     mesh_len: usize,
 ) {
     std::panic::set_hook(Box::new(|info| {
-        let m = format!("pcbend: error: internal error (a bug of pcbend's): {info}");
+        let m = pcbend::Error::Internal(info.to_string()).line();
         // SAFETY: the page reads `len` bytes at the pointer during the call.
         unsafe { pcbend_panic(m.as_ptr(), m.len()) }
     }));

@@ -198,7 +198,7 @@ fn run_with(
 fn failed(e: Error) -> (Header, Vec<u8>) {
     let h = Header {
         status: "error".into(),
-        error: format!("pcbend: error: {e}"),
+        error: e.line(),
         exit_code: e.exit_code(),
         ..Header::default()
     };
@@ -275,8 +275,13 @@ fn readme(o: &Options) -> String {
 /// The answer as one buffer: header length, header, blobs.
 pub fn answer(header: &Header, blob: &[u8]) -> Vec<u8> {
     let h = serde_json::to_vec(header).unwrap_or_else(|e| {
-        format!("{{\"status\":\"error\",\"error\":\"pcbend: error: internal error: {e}\",\"exit_code\":1}}")
-            .into_bytes()
+        let e = Error::Internal(format!("the page's answer does not serialise: {e}"));
+        let text = serde_json::to_string(&e.line()).unwrap_or_else(|_| "\"\"".into());
+        format!(
+            "{{\"status\":\"error\",\"error\":{text},\"exit_code\":{}}}",
+            e.exit_code()
+        )
+        .into_bytes()
     });
     let mut out = Vec::with_capacity(4 + h.len() + blob.len());
     out.extend((h.len() as u32).to_le_bytes());
