@@ -239,6 +239,66 @@ pub(crate) fn fold_order(mesh: &Mesh, sheet: &Sheet, support: Option<&Support>) 
             );
         }
     }
+    if let Some(parts) = support.and_then(|sp| sp.parts.as_ref()) {
+        s += &support_parts(parts);
+    }
+    s
+}
+
+/// How the parts of a support cut to fit the printer (`--max-print`) go together.
+fn support_parts(parts: &crate::support::parts::Parts) -> String {
+    use crate::support::print;
+    let n = parts.parts.len();
+    let mut s = format!(
+        "\nThe support in {n} printed part{} (SUPPORT-p1.stl{}, each in its print pose)\n\
+         ---------------------------------------------------------------\n",
+        if n == 1 { "" } else { "s" },
+        if n > 1 {
+            format!(" .. SUPPORT-p{n}.stl")
+        } else {
+            String::new()
+        },
+    );
+    for (k, p) in parts.parts.iter().enumerate() {
+        let joins: Vec<String> = p.joins.iter().map(|j| j.to_string()).collect();
+        s += &format!(
+            "Part {}: {:.0} x {:.0} x {:.0} mm{}{}\n",
+            k + 1,
+            p.size.x,
+            p.size.y,
+            p.size.z,
+            if p.orientation.cut_face_down {
+                ", printed on a cut face"
+            } else {
+                ""
+            },
+            if joins.is_empty() {
+                String::new()
+            } else {
+                format!(", joins part {}", joins.join(", "))
+            },
+        );
+    }
+    if !parts.joints.is_empty() {
+        s += &format!(
+            "Joints: each pin hole takes a {:.1} mm piece of {} mm filament, glued into one \
+             face; glue the faces together, matching the engraved numbers (\"3-5\" on part 3 \
+             meets \"5-3\" on part 5). Joints without pins are glued face to face, lined up \
+             by the outside.\n",
+            2.0 * print::PIN_DEPTH - 0.5,
+            print::PIN_DIAMETER,
+        );
+        for j in &parts.joints {
+            s += &format!(
+                "  part {} - part {}: {} pin{}{}\n",
+                j.a,
+                j.b,
+                j.pins,
+                if j.pins == 1 { "" } else { "s" },
+                if j.labelled { ", numbered" } else { "" },
+            );
+        }
+    }
     s
 }
 

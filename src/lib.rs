@@ -89,7 +89,7 @@ pub use report::Report;
 /// The fab's rule set every stage reads (`--rules jlcpcb|pcbway|FILE.json`).
 pub use rules::{DesignRules, RulesError};
 /// The 3D-printed support the board folds onto, and the triangle mesh type of printed parts.
-pub use support::{SupportOptions, TriMesh};
+pub use support::{Joint, Orientation, PrintVolume, SupportOptions, TriMesh};
 /// How the mesh is cut into patches and hinges.
 pub use unfold::{Heuristic, MaxBoard, UnfoldOptions};
 

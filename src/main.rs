@@ -97,6 +97,11 @@ struct BoardArgs {
     /// Hollow a closed mesh's support, with a wall of at least this many mm (less plastic and print time).
     #[arg(long, value_name = "MM", allow_negative_numbers = true)]
     support_shell: Option<f64>,
+    /// The printer's build volume, mm (bed width x depth x height, e.g. 250x210x210): a support
+    /// that does not fit is cut into parts that do (NAME-p1.stl, ... beside it, each in its
+    /// print pose, pinned and numbered at the joints); the diffuser's parts are checked too.
+    #[arg(long, value_name = "WxDxH")]
+    max_print: Option<pcbend::PrintVolume>,
     /// Write the run report as JSON.
     #[arg(long, value_name = "FILE.json")]
     report: Option<PathBuf>,
@@ -182,6 +187,7 @@ fn make_board(cli: BoardArgs) -> i32 {
     cfg.support = cli.support.clone();
     cfg.support_thickness = cli.support_thickness;
     cfg.support_shell = cli.support_shell;
+    cfg.max_print = cli.max_print;
     cfg.report = cli.report.clone();
     cfg.dump_stages = cli.dump_stages.clone();
     cfg.drc = cli.drc;

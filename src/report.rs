@@ -84,6 +84,31 @@ pub struct SupportSummary {
     /// Faces with their number engraved.
     pub labels: usize,
     pub pockets: Vec<PocketSummary>,
+    /// The build volume the support was cut for (`--max-print`).
+    pub max_print: Option<crate::support::PrintVolume>,
+    /// The printable parts (`--max-print`), by number: each file holds one, in its pose.
+    pub parts: Vec<PrintedPart>,
+    /// Where two parts meet: their pins and engraved numbers.
+    pub joints: Vec<crate::support::Joint>,
+}
+
+/// One printable part of a support cut to fit a printer, or of a diffuser (one per patch),
+/// with `--max-print`.
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct PrintedPart {
+    pub file: String,
+    pub triangles: usize,
+    /// As printed (pin holes and numbers cut), mm³.
+    pub volume_mm3: f64,
+    /// Before its pin holes and numbers: the parts' sum is the support's `volume_mm3`.
+    pub solid_mm3: f64,
+    /// Its box in the print pose (x, y on the bed; z up), mm.
+    pub size_mm: [f64; 3],
+    pub orientation: Option<crate::support::Orientation>,
+    /// The parts it joins.
+    pub joins: Vec<usize>,
+    /// Pin holes cut into it.
+    pub pins: usize,
 }
 
 /// What a run measured, as `--report` writes it. New keys are added over time, so the
@@ -270,7 +295,7 @@ impl Report {
         }
         if let Some(d) = &self.diffuser {
             s += &format!(
-                "\n  diffuser: {} part{}, {} housings, {} triangles, {:.1} cm³ (≥ {:.0} min to print)",
+                "\n  diffuser: {} part{}, {} housings, {} triangles, {:.1} cm³ (about {:.0} min to print)",
                 d.parts,
                 if d.parts == 1 { "" } else { "s" },
                 d.housings,

@@ -74,11 +74,19 @@ pub(crate) use housing::Housing;
 /// below what a printer resolves, far above the STL's f32 resolution at board sizes).
 pub(crate) const GRID: f64 = 1.0 / 1024.0;
 
-/// Extrusion width and layer height the print-time estimate assumes (a 0.4 mm nozzle at
-/// 0.2 mm layers, the common default), and the extrusion speed: 40 mm/s, a typical PLA
-/// perimeter speed. The estimate is volume / (width × layer × speed): extrusion only, no
-/// travel, acceleration or cooling pauses — a lower bound.
-pub(crate) const PRINT_LINE: [f64; 3] = [0.4, 0.2, 40.0];
+/// Extrusion width and layer height of the common 0.4 mm nozzle at 0.2 mm layers: the
+/// narrowest wall one line prints (`min_wall`).
+pub(crate) const PRINT_LINE: [f64; 2] = [0.4, 0.2];
+
+/// The volume a printer lays down per second on a diffuser, mm³/s: the print-time estimate is
+/// its volume over this. Calibrated against PrusaSlicer 2.5's own estimate ("normal mode";
+/// 0.4 mm nozzle, 0.2 mm layers, its default print settings otherwise) on six diffusers —
+/// the icosahedron and tetrahedron examples, star-024 and icosa-020, small and big modules:
+/// 1.36 to 1.49 mm³/s, 1.43 on average. A diffuser is all thin walls, lids and plates, printed
+/// solid at perimeter and solid-infill speeds with a travel between every housing, so this is
+/// about a third of the nominal 40 mm/s × 0.4 × 0.2 mm line; `tests/slicer.rs` checks the
+/// estimate against PrusaSlicer's on the example's diffuser.
+pub(crate) const PRINT_RATE_MM3_S: f64 = 1.43;
 
 /// `p` on the snapping grid.
 pub(crate) fn snap(p: DVec2) -> DVec2 {
@@ -191,7 +199,7 @@ pub struct DiffuserReport {
     /// connector hole or their face's edge.
     pub thin_walls: usize,
     pub volume_mm3: f64,
-    /// Extrusion-only estimate ([`PRINT_LINE`]): a lower bound.
+    /// Print-time estimate, PrusaSlicer's within a few per cent ([`PRINT_RATE_MM3_S`]).
     pub print_minutes: f64,
     /// Largest outer-fibre strain of a strip bent evenly over its hinge (fraction).
     pub max_strip_strain: f64,
@@ -213,6 +221,8 @@ pub struct DiffuserReport {
     /// `wall`, `min_wall`).
     #[serde(flatten)]
     pub options: DiffuserOptions,
+    /// With `--max-print`: each part's own STL, laid out to fit the printer.
+    pub part_files: Vec<crate::report::PrintedPart>,
     pub seconds: f64,
 }
 
@@ -224,6 +234,10 @@ pub struct Diffuser {
     #[cfg_attr(not(test), allow(dead_code))]
     pub(crate) housings: Vec<Housing>,
     pub report: DiffuserReport,
+    /// One solid per patch (the parts `mesh` holds side by side).
+    pub(crate) parts: Vec<TriMesh>,
+    /// Each part laid out to fit the printer (`--max-print`).
+    pub(crate) printed: Vec<crate::support::parts::PrintPart>,
 }
 
 /// Builds the diffuser for the solved faces `layouts` of `sheet` (modules of type `module`,
@@ -314,11 +328,14 @@ pub(crate) fn build(
             Ok(solid::extrude(&ar, &cols, &heights))
         })
         .collect();
+    let parts = parts
+        .into_iter()
+        .collect::<Result<Vec<TriMesh>, String>>()
+        .map_err(Error::Internal)?;
     let mut solid = TriMesh::default();
-    for part in parts {
-        let m = part.map_err(Error::Internal)?;
+    for m in &parts {
         let base = solid.vertices.len();
-        solid.vertices.extend(m.vertices);
+        solid.vertices.extend(m.vertices.iter().copied());
         solid
             .triangles
             .extend(m.triangles.iter().map(|t| t.map(|i| i + base)));
@@ -340,14 +357,13 @@ pub(crate) fn build(
         crate::foldback::tolerance(mesh),
     );
     let volume = solid.signed_volume();
-    let [line, layer, speed] = PRINT_LINE;
     let report = DiffuserReport {
         parts: sheet.patches.len(),
         housings: housings.len(),
         triangles: solid.triangles.len(),
         thin_walls: thin_walls(sheet, &by_face, &rooms, opts.min_wall),
         volume_mm3: volume,
-        print_minutes: volume / (line * layer * speed) / 60.0,
+        print_minutes: volume / PRINT_RATE_MM3_S / 60.0,
         max_strip_strain: max_strip_strain(mesh, sheet, spec, opts.strip),
         fold_collisions: folded.collisions,
         fold_worst_overlap: folded.worst_overlap,
@@ -356,12 +372,15 @@ pub(crate) fn build(
         unfit: fitted.unfit,
         max_plate_pullback: max_pullback,
         options: *opts,
+        part_files: Vec::new(),
         seconds: t0.elapsed().as_secs_f64(),
     };
     Ok(Diffuser {
         mesh: solid,
         housings,
         report,
+        parts,
+        printed: Vec::new(),
     })
 }
 

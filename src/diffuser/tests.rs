@@ -142,7 +142,7 @@ fn tetrahedron_diffuser_is_closed_and_houses_every_module() {
         v > 0.5 * faces * 0.6 && v < faces * 3.0 * 1.1,
         "{v} vs faces {faces}"
     );
-    let minutes = v / (0.4 * 0.2 * 40.0) / 60.0;
+    let minutes = v / super::PRINT_RATE_MM3_S / 60.0;
     assert!((df.report.print_minutes - minutes).abs() < 1e-9);
 }
 

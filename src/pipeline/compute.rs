@@ -158,7 +158,8 @@ fn panel_of(
 }
 
 /// The chamfered support of the design's mesh (every hinge edge bevelled by its rigid width),
-/// with every face's number engraved and a pocket under each connector.
+/// with every face's number engraved and a pocket under each connector, cut into parts that
+/// fit the printer with `--max-print`.
 fn build_support(d: &Design, cfg: &Config) -> Result<Support, Error> {
     let hinges: Vec<SupportHinge> = (d.sheet.patches.iter())
         .flat_map(|p| &p.hinges)
@@ -174,9 +175,13 @@ fn build_support(d: &Design, cfg: &Config) -> Result<Support, Error> {
         pockets: pockets(d, cfg)?,
         ..SupportOptions::default()
     };
-    Ok(crate::support::build_assembly_support(
-        &d.mesh, &hinges, &opts,
-    )?)
+    let mut s = crate::support::build_assembly_support(&d.mesh, &hinges, &opts)?;
+    if let Some(vol) = cfg.max_print {
+        let parts = crate::support::parts::cut_to_fit(&s.mesh, &d.mesh, vol)?;
+        s.warnings.extend(parts.warnings.iter().cloned());
+        s.parts = Some(parts);
+    }
+    Ok(s)
 }
 
 /// The connector pockets of the support: every connector the circuit placed, with the
@@ -218,7 +223,7 @@ pub fn build_diffuser(
     let Some(c) = &d.circuit else {
         return Err(diffuser_without_modules());
     };
-    crate::diffuser::build(
+    let mut df = crate::diffuser::build(
         &d.mesh,
         &d.sheet,
         &cfg.unfold.hinge,
@@ -227,6 +232,14 @@ pub fn build_diffuser(
         &connector_module()?,
         &cfg.diffuser_options,
         cfg.rules.board_thickness,
-    )
-    .map(Some)
+    )?;
+    if let Some(vol) = cfg.max_print {
+        df.printed = (df.parts.iter().enumerate())
+            .map(|(k, m)| {
+                let what = format!("the diffuser's part for patch {}", k + 1);
+                crate::support::parts::lay_flat(m, vol, &what)
+            })
+            .collect::<Result<_, _>>()?;
+    }
+    Ok(Some(df))
 }

@@ -25,6 +25,10 @@ pub struct Config {
     pub support_thickness: f64,
     /// Hollow a closed support with this wall (mm); None = solid.
     pub support_shell: Option<f64>,
+    /// `--max-print WxDxH`: cut the support into parts that fit this build volume (each
+    /// written as `STEM-pK.stl` beside the support, in its print pose), and check the
+    /// diffuser's parts against it.
+    pub max_print: Option<crate::support::PrintVolume>,
     pub report: Option<PathBuf>,
     pub dump_stages: Option<PathBuf>,
     pub drc: bool,
@@ -97,6 +101,7 @@ impl Default for Config {
             support: None,
             support_thickness: SupportOptions::default().thickness,
             support_shell: None,
+            max_print: None,
             report: None,
             dump_stages: None,
             drc: false,
@@ -166,6 +171,13 @@ pub(crate) fn check_options(cfg: &Config) -> Result<(), Error> {
                 "--support-shell hollows the support: it needs --support FILE.stl".into(),
             ));
         }
+    }
+    if cfg.max_print.is_some() && cfg.support.is_none() && cfg.diffuser.is_none() {
+        return Err(Error::Options(
+            "--max-print sizes the printed parts: it needs --support FILE.stl or --diffuser \
+             FILE.stl"
+                .into(),
+        ));
     }
     if let Some(b) = cfg.brightness
         && !(b.is_finite() && b > 0.0 && b <= 1.0)

@@ -144,8 +144,7 @@ fn compute_files(
     let (d, support, secs) = compute(mesh, &name, cfg, &mut rep.warnings)?;
     let diffuser = build_diffuser(&d, cfg)?;
     report::fill(rep, &d, cfg, support.as_ref(), diffuser.as_ref(), &secs)?;
-    let support_mesh = support.as_ref().map(|s| &s.mesh);
-    let files = outputs::files(&d, cfg, support_mesh, diffuser.as_ref(), &name)?;
+    let files = outputs::files(&d, cfg, support.as_ref(), diffuser.as_ref(), &name)?;
     Ok((d, support, files))
 }
 

@@ -8,7 +8,8 @@ use crate::circuit::Led;
 use crate::diffuser::Diffuser;
 use crate::error::Error;
 use crate::output::OutFile;
-use crate::support::TriMesh;
+use crate::support::Support;
+use crate::support::parts::PrintPart;
 
 use super::{Config, Design};
 
@@ -48,7 +49,7 @@ pub(crate) fn written_boards<'a>(d: &'a Design, cfg: &Config) -> Vec<WrittenBoar
 pub(crate) fn files(
     d: &Design,
     cfg: &Config,
-    support: Option<&TriMesh>,
+    support: Option<&Support>,
     diffuser: Option<&Diffuser>,
     name: &str,
 ) -> Result<Vec<OutFile>, Error> {
@@ -68,14 +69,21 @@ pub(crate) fn files(
             &cfg.unfold.hinge,
         )?);
     }
-    if let (Some(path), Some(m)) = (&cfg.support, support) {
-        let data = crate::support::stl_bytes(m, name).map_err(Error::Internal)?;
+    if let (Some(path), Some(s)) = (&cfg.support, support) {
+        let data = crate::support::stl_bytes(&s.mesh, name).map_err(Error::Internal)?;
         files.push((path.clone(), data));
+        let parts = s.parts.as_ref().map_or(&[][..], |p| &p.parts[..]);
+        files.extend(part_files(path, parts, &format!("pcbend support {name}"))?);
     }
     if let (Some(path), Some(df)) = (&cfg.diffuser, diffuser) {
         let data = crate::support::stl_bytes_titled(&df.mesh, &format!("pcbend diffuser {name}"))
             .map_err(Error::Internal)?;
         files.push((path.clone(), data));
+        files.extend(part_files(
+            path,
+            &df.printed,
+            &format!("pcbend diffuser {name}"),
+        )?);
     }
     let [j, c] = led_map_paths(cfg);
     let limit = (d.circuit.as_ref())
@@ -100,7 +108,7 @@ pub(crate) fn files(
             leds: &map,
             package: led_package(cfg)?,
             thickness: cfg.rules.board_thickness,
-            support,
+            support: support.map(|s| &s.mesh),
             diffuser: diffuser.map(|df| &df.mesh),
         };
         files.push((path.clone(), crate::gltf::glb(&object)));
@@ -163,4 +171,25 @@ pub(crate) fn stale(d: &Design, cfg: &Config) -> Vec<PathBuf> {
     }
     out.retain(|p| p.exists());
     out
+}
+
+/// Where `--max-print`'s parts of the printed file `path` go: `STEM-p1.stl`, `STEM-p2.stl`,
+/// … beside it (`--support dome-support.stl` → `dome-support-p1.stl`).
+pub(crate) fn part_paths(path: &Path) -> impl Iterator<Item = PathBuf> + '_ {
+    let stem = (path.file_stem())
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "part".into());
+    (1..).map(move |k| path.with_file_name(format!("{stem}-p{k}.stl")))
+}
+
+/// The STL of every part of a printed file cut to fit (`--max-print`), titled `what`.
+fn part_files(path: &Path, parts: &[PrintPart], what: &str) -> Result<Vec<OutFile>, Error> {
+    (parts.iter().zip(part_paths(path)).enumerate())
+        .map(|(k, (part, p))| {
+            let title = format!("{what} part {} of {}", k + 1, parts.len());
+            let data =
+                crate::support::stl_bytes_titled(&part.mesh, &title).map_err(Error::Internal)?;
+            Ok((p, data))
+        })
+        .collect()
 }

@@ -5,8 +5,11 @@ use crate::diffuser::Diffuser;
 use crate::error::Error;
 use crate::hinge::HingeKind;
 use crate::report::OutputReport;
-use crate::report::{Hinges, PanelReport, PatchBoardReport, PocketSummary, Report, SupportSummary};
+use crate::report::{
+    Hinges, PanelReport, PatchBoardReport, PocketSummary, PrintedPart, Report, SupportSummary,
+};
 use crate::support::Support;
+use crate::support::parts::PrintPart;
 
 use super::config::connector_module;
 use super::{Config, Design, StageSeconds, warnings};
@@ -37,14 +40,16 @@ pub(crate) fn fill(
     rep.seconds.connectivity = secs.connectivity;
     rep.connectivity = d.connectivity.clone();
     design(rep, d, cfg)?;
-    rep.support = support.map(|s| support_summary(s, cfg.support_shell));
+    rep.support = support.map(|s| support_summary(s, cfg));
     if let Some(df) = diffuser {
         rep.seconds.diffuser = df.report.seconds;
         (rep.warnings).extend(warnings::of_diffuser(
             &df.report,
             cfg.diffuser_options.min_wall,
         ));
-        rep.diffuser = Some(df.report.clone());
+        let mut dr = df.report.clone();
+        dr.part_files = printed(&df.printed, cfg.diffuser.as_deref());
+        rep.diffuser = Some(dr);
     }
     Ok(())
 }
@@ -148,11 +153,38 @@ fn outputs_of(c: &crate::pipeline::Circuit) -> Vec<OutputReport> {
         .collect()
 }
 
-fn support_summary(s: &Support, shell: Option<f64>) -> SupportSummary {
+/// The report's entries of the parts of `path` cut to fit (`--max-print`).
+fn printed(parts: &[PrintPart], path: Option<&std::path::Path>) -> Vec<PrintedPart> {
+    let Some(path) = path else {
+        return Vec::new();
+    };
+    let r = |x: f64| (x * 1000.0).round() / 1000.0;
+    (parts.iter().zip(super::outputs::part_paths(path)))
+        .map(|(p, file)| PrintedPart {
+            file: file.to_string_lossy().into_owned(),
+            triangles: p.mesh.triangles.len(),
+            volume_mm3: p.mesh.signed_volume(),
+            solid_mm3: p.solid_mm3,
+            size_mm: p.size.to_array().map(r),
+            orientation: Some(p.orientation),
+            joins: p.joins.clone(),
+            pins: p.pins,
+        })
+        .collect()
+}
+
+fn support_summary(s: &Support, cfg: &Config) -> SupportSummary {
+    let parts = s.parts.as_ref();
     SupportSummary {
         triangles: s.mesh.triangles.len(),
         volume_mm3: s.mesh.signed_volume(),
-        shell,
+        shell: cfg.support_shell,
+        max_print: parts.and(cfg.max_print),
+        parts: printed(
+            parts.map_or(&[][..], |p| &p.parts[..]),
+            cfg.support.as_deref(),
+        ),
+        joints: parts.map_or_else(Vec::new, |p| p.joints.clone()),
         labels: s.labels.len(),
         pockets: (s.pockets.iter())
             .map(|p| PocketSummary {

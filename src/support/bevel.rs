@@ -480,8 +480,7 @@ impl Builder<'_> {
     ) -> Result<(), SupportError> {
         let normal = self.mesh.face_normal(f);
         if !holes.is_empty() {
-            return self
-                .emit_region(poly, holes, normal)
+            return super::holes::emit_region(&self.verts, &mut self.tris, poly, holes, normal)
                 .map_err(|reason| SupportError::Feature { face: f, reason });
         }
         let tris = triangulate(

@@ -23,9 +23,13 @@ pub(crate) fn min_height() -> f64 {
     (MIN_STROKE / STROKE).max(MIN_RIB / RIB)
 }
 
-/// The segments (bit set) of digit character `c`, None for anything else.
+/// The segments (bit set) of digit character `c` or of `-` (the middle bar, for the part
+/// numbers of a joint, "3-5"), None for anything else.
 pub(crate) fn segments(c: char) -> Option<u8> {
-    c.to_digit(10).map(|d| DIGITS[d as usize])
+    match c {
+        '-' => Some(0x40),
+        _ => c.to_digit(10).map(|d| DIGITS[d as usize]),
+    }
 }
 
 /// Width over height of a label of `n` digits.
@@ -34,7 +38,7 @@ pub(crate) fn aspect(n: usize) -> f64 {
     n * WIDTH + (n - 1.0) * ADVANCE_GAP
 }
 
-/// The strokes of `text` (digits only) at digit height `h`, as counter-clockwise rectangles
+/// The strokes of `text` (digits and `-` only) at digit height `h`, as counter-clockwise rectangles
 /// in the label frame: x to the right, y up, the label's centre at the origin. None if the
 /// text has anything but digits.
 pub(crate) fn strokes(text: &str, h: f64) -> Option<Vec<[DVec2; 4]>> {
@@ -123,5 +127,6 @@ mod tests {
         assert_eq!(segments('8').unwrap().count_ones(), 7);
         assert_eq!(segments('1').unwrap().count_ones(), 2);
         assert_eq!(segments('x'), None);
+        assert_eq!(strokes("3-5", 8.0).unwrap().len(), 5 + 1 + 5);
     }
 }

@@ -52,8 +52,10 @@ mod feature_tests;
 mod features;
 mod glyph;
 mod holes;
+pub(crate) mod parts;
 pub(crate) mod print;
 mod shell;
+mod split;
 mod stl;
 #[cfg(test)]
 mod tests;
@@ -64,6 +66,7 @@ use glam::DVec3;
 use shell::open_faces;
 use std::collections::BTreeMap;
 
+pub use parts::{Joint, Orientation, PrintVolume};
 pub use stl::stl_bytes_titled;
 pub(crate) use stl::{stl_bytes, welded_f32};
 
@@ -169,6 +172,8 @@ pub struct Support {
     pub warnings: Vec<String>,
     pub(crate) labels: Vec<PlacedLabel>,
     pub(crate) pockets: Vec<PlacedPocket>,
+    /// Cut to fit a printer (`--max-print`).
+    pub(crate) parts: Option<parts::Parts>,
 }
 
 /// A plain indexed triangle mesh (the support solid), counter-clockwise seen from outside.
@@ -224,6 +229,28 @@ pub enum SupportError {
     Label { face: usize, reason: String },
     #[error("internal error, could not build the holes of face {face}: {reason}")]
     Feature { face: usize, reason: String },
+    #[error(
+        "face {face} is {:.1} x {:.1} mm: it fits a {volume} mm print volume in no \
+         orientation (scale the mesh down, or give a larger --max-print)",
+        size[0], size[1]
+    )]
+    FaceTooLargeToPrint {
+        face: usize,
+        size: [f64; 2],
+        volume: String,
+    },
+    #[error(
+        "{what} is {:.0} x {:.0} x {:.0} mm and fits a {volume} mm print volume lying flat in \
+         no turn: make the boards smaller (--max-board) for smaller parts",
+        size[0], size[1], size[2]
+    )]
+    PartTooLarge {
+        what: String,
+        size: [f64; 3],
+        volume: String,
+    },
+    #[error("could not cut the support to fit the printer: {0}")]
+    Print(String),
     #[error("internal error, support is not a closed manifold: {0}")]
     NotManifold(String),
 }
@@ -274,6 +301,7 @@ pub(crate) fn build_assembly_support(
         warnings: b.warnings,
         labels: b.labels,
         pockets: b.pockets,
+        parts: None,
     })
 }
 
@@ -443,11 +471,12 @@ fn build_once(
                 .iter()
                 .map(|&p| b.new_vertex(p + cut.dir * depth, None))
                 .collect();
-            b.emit_walls(&top, &mid, axis, cut.dir)
-                .map_err(|reason| SupportError::Feature {
+            holes::emit_walls(&b.verts, &mut b.tris, &top, &mid, axis, cut.dir).map_err(
+                |reason| SupportError::Feature {
                     face: cut_face(cut),
                     reason,
-                })?;
+                },
+            )?;
             top = mid;
             axis += cut.dir * depth;
             dir = d2;
@@ -460,20 +489,22 @@ fn build_once(
                     .iter()
                     .map(|&p| b.new_vertex(p + cut.dir * *depth, None))
                     .collect();
-                b.emit_floor(&lp, -cut.dir)
-                    .map_err(|reason| SupportError::Feature {
+                holes::emit_floor(&b.verts, &mut b.tris, &lp, -cut.dir).map_err(|reason| {
+                    SupportError::Feature {
                         face: cut_face(cut),
                         reason,
-                    })?;
+                    }
+                })?;
                 lp
             }
             _ => unreachable!("a surface bottom always has its loop"),
         };
-        b.emit_walls(&top, &floor, axis, dir)
-            .map_err(|reason| SupportError::Feature {
+        holes::emit_walls(&b.verts, &mut b.tris, &top, &floor, axis, dir).map_err(|reason| {
+            SupportError::Feature {
                 face: cut_face(cut),
                 reason,
-            })?;
+            }
+        })?;
     }
     let (out, strips) = b.into_parts();
     out.check_closed_manifold()

@@ -33,3 +33,25 @@ pub(crate) const MAX_LABEL_HEIGHT: f64 = 10.0;
 /// Least wall left behind a groove or pocket floor, mm: printparams.com's minimum wall for a
 /// 0.4 mm nozzle, 0.8 mm (two perimeters).
 pub(crate) const MIN_WALL: f64 = 0.8;
+
+/// Alignment pins between the parts of a support cut to fit a printer's bed: pieces of the
+/// 1.75 mm filament itself, glued into blind holes on both faces of a joint — the way Ed
+/// Nisley joins split prints ("Improved Alignment Pin Hole for Split 3D Prints",
+/// softsolder.com, 2013: 1.75 mm pegs in holes at the parting line, 5 mm deep each side).
+pub(crate) const PIN_DIAMETER: f64 = 1.75;
+
+/// Pin hole diameter, mm: the pin plus 0.2 mm — printornaut.se, "Fixture" white paper: "a
+/// hole inner diameter to a shaft outer diameter, 0.2 mm between the parts is often
+/// sufficient" on an Ender 3 — rounded up to 2.0 mm. The hole is a polygon circumscribing
+/// this circle, so no flat of it cuts into the pin.
+pub(crate) const PIN_HOLE: f64 = 2.0;
+
+/// Depth of each pin hole, mm (softsolder.com, as above: 5 mm); the pin is cut 0.5 mm
+/// shorter than both holes together so the faces close.
+pub(crate) const PIN_DEPTH: f64 = 5.0;
+
+/// Room kept clear along every edge of the bed, mm. PrusaSlicer 2.5's arrange refuses a
+/// part that spans the bed to within a fraction of a millimetre (measured here: a 249.7 mm
+/// wide dome part did not fit its 250 mm bed, 249.5 mm did), and a skirt or brim wants a
+/// little more; 1 mm each side.
+pub(crate) const BED_MARGIN: f64 = 1.0;

@@ -201,7 +201,7 @@ impl Builder<'_> {
                 Some(h) if !h.is_empty() => {
                     let [p, q, r] = t.map(|i| self.verts[i]);
                     let n = (q - p).cross(r - p).normalize_or_zero();
-                    self.emit_region(&t, h, n)
+                    super::holes::emit_region(&self.verts, &mut self.tris, &t, h, n)
                         .map_err(|reason| SupportError::Feature { face: f, reason })?;
                 }
                 _ => self.push_checked(t, a)?,

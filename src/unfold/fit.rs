@@ -32,28 +32,36 @@ impl std::str::FromStr for MaxBoard {
     type Err = String;
     /// `WxH` in mm, e.g. `150x150` or `100.5X80`.
     fn from_str(s: &str) -> Result<Self, String> {
-        let (a, b) = s
-            .split_once(['x', 'X'])
-            .ok_or_else(|| format!("expected WxH in mm (e.g. 150x100), got `{s}`"))?;
-        let num = |t: &str| -> Result<f64, String> {
-            let v: f64 = t
-                .trim()
-                .parse()
-                .map_err(|_| format!("`{t}` in `{s}` is not a number of mm"))?;
-            if v.is_finite() && v > 0.0 && v <= super::MAX_PANEL_MM {
-                Ok(v)
-            } else {
-                Err(format!(
-                    "board sides must be between 0 and {} mm, got {t}",
-                    super::MAX_PANEL_MM
-                ))
-            }
-        };
-        Ok(MaxBoard {
-            w: num(a)?,
-            h: num(b)?,
-        })
+        let [w, h] = sizes(s, "WxH", "150x100", "board sides", super::MAX_PANEL_MM)?;
+        Ok(MaxBoard { w, h })
     }
+}
+
+/// `N` sizes in mm joined by `x` (`WxH`, `WxDxH`), each in (0, `max`]: the one parser of the
+/// size flags (`--max-board`, `--max-print`). `form` and `example` go into the message.
+pub(crate) fn sizes<const N: usize>(
+    s: &str,
+    form: &str,
+    example: &str,
+    what: &str,
+    max: f64,
+) -> Result<[f64; N], String> {
+    let parts: Vec<&str> = s.split(['x', 'X']).collect();
+    if parts.len() != N {
+        return Err(format!("expected {form} in mm (e.g. {example}), got `{s}`"));
+    }
+    let mut out = [0.0; N];
+    for (o, t) in out.iter_mut().zip(parts) {
+        let v: f64 = t
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{t}` in `{s}` is not a number of mm"))?;
+        if !(v.is_finite() && v > 0.0 && v <= max) {
+            return Err(format!("{what} must be between 0 and {max} mm, got {t}"));
+        }
+        *o = v;
+    }
+    Ok(out)
 }
 
 /// A rotation that makes a point set fit, and the size it then has.
