@@ -120,6 +120,133 @@ fn main() {
             );
         }
     }
+    whole_runs(&shared);
+}
+
+/// Runs of the whole command (`pcbend::run`, files written) per paper mesh and module:
+/// median seconds of each stage over `RUNS` runs, and the zone fill beside KiCad 9's own
+/// filler (`pcbnew.ZONE_FILLER`, timed inside KiCad's Python) refilling the same board, with
+/// both fills' polygon vertex counts. Skips KiCad's side when its Python module is missing.
+const RUNS: usize = 3;
+
+fn whole_runs(shared: &std::path::Path) {
+    let python = kicad_python();
+    if python.is_none() {
+        eprintln!("(KiCad's Python module pcbnew not found: no ZONE_FILLER column)");
+    }
+    println!();
+    println!(
+        "{:<12} {:>6} {:>5} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>9} {:>9} {:>9} {:>6}",
+        "mesh",
+        "module",
+        "LEDs",
+        "unfold",
+        "circuit",
+        "fill",
+        "write",
+        "conn",
+        "total",
+        "verts",
+        "KiCad s",
+        "KiCad v",
+        "fill×"
+    );
+    for m in ["icosa-020", "star-024", "sqtorus-048", "dome-081"] {
+        let path = shared.join(format!("{m}.off"));
+        if !path.is_file() {
+            continue;
+        }
+        for module in ["big", "small"] {
+            let dir = std::env::temp_dir().join(format!("pcbend-bench-{m}-{module}"));
+            let _ = std::fs::remove_dir_all(&dir);
+            std::fs::create_dir_all(&dir).expect("scratch folder");
+            let board = dir.join(format!("{m}.kicad_pcb"));
+            let mut cfg = Config::new(path.clone(), board.clone());
+            cfg.module = module.into();
+            let mut reps = Vec::new();
+            for _ in 0..RUNS {
+                reps.push(pcbend::run(&cfg).expect("the paper mesh runs"));
+            }
+            let med = |f: fn(&pcbend::Report) -> f64| median(reps.iter().map(f).collect());
+            let leds = reps[0].leds.as_ref().map_or(0, |l| l.r#final);
+            let text = std::fs::read_to_string(&board).expect("board written");
+            let ours = fill_vertices(&text);
+            let (ks, kv) = match python {
+                Some(py) => kicad_fill(py, &board),
+                None => (f64::NAN, 0),
+            };
+            let fill = med(|r| r.seconds.fill);
+            println!(
+                "{:<12} {:>6} {:>5} {:>7.2} {:>7.2} {:>7.2} {:>7.2} {:>7.2} {:>7.2} {:>9} {:>9.2} {:>9} {:>6.1}",
+                m,
+                module,
+                leds,
+                med(|r| r.seconds.unfold),
+                med(|r| r.seconds.circuit),
+                fill,
+                med(|r| r.seconds.write),
+                med(|r| r.seconds.connectivity),
+                med(|r| r.seconds.total),
+                ours,
+                ks,
+                kv,
+                ks / fill,
+            );
+            let _ = std::fs::remove_dir_all(&dir);
+        }
+    }
+    println!(
+        "(seconds, medians of {RUNS} runs; verts: filled-polygon vertices as written; fill×: KiCad's fill time over ours)"
+    );
+}
+
+/// Vertices of every `(filled_polygon …)` of a written board (one line each).
+fn fill_vertices(text: &str) -> usize {
+    (text.lines())
+        .filter(|l| l.trim_start().starts_with("(filled_polygon"))
+        .map(|l| l.matches("(xy ").count())
+        .sum()
+}
+
+/// The Python that has KiCad's `pcbnew` module: Debian's (KiCad installs it there), else the
+/// one on `PATH`.
+fn kicad_python() -> Option<&'static str> {
+    ["/usr/bin/python3", "python3"].into_iter().find(|py| {
+        std::process::Command::new(py)
+            .args(["-c", "import pcbnew"])
+            .output()
+            .is_ok_and(|o| o.status.success())
+    })
+}
+
+/// KiCad 9's `ZONE_FILLER` refilling `board` (seconds inside KiCad), saved beside it and its
+/// fill vertices counted as ours are.
+fn kicad_fill(python: &str, board: &std::path::Path) -> (f64, usize) {
+    let refilled = board.with_extension("kicad-refill.kicad_pcb");
+    let script = "import sys, time, pcbnew\n\
+        b = pcbnew.LoadBoard(sys.argv[1])\n\
+        t = time.perf_counter()\n\
+        pcbnew.ZONE_FILLER(b).Fill(b.Zones())\n\
+        print(time.perf_counter() - t)\n\
+        pcbnew.SaveBoard(sys.argv[2], b)\n";
+    let out = std::process::Command::new(python)
+        .arg("-c")
+        .arg(script)
+        .arg(board)
+        .arg(&refilled)
+        .output()
+        .expect("python3 runs");
+    let secs = String::from_utf8_lossy(&out.stdout).trim().parse::<f64>();
+    match (secs, std::fs::read_to_string(&refilled)) {
+        (Ok(t), Ok(text)) => (t, fill_vertices(&text)),
+        _ => {
+            eprintln!(
+                "(KiCad's filler failed: {})",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            (f64::NAN, 0)
+        }
+    }
 }
 
 /// A frame of each example shader on a real 2000+ LED map (dome-081, small modules).

@@ -12,8 +12,8 @@
 //!                 │                                       └──► feeds::choose (--outputs) ──► Feeds ──► circuit::chain::plan (R) ──► FaceTask per face
 //!                 │     circuit::solve::layout_face (R): place ─► order ─► verify ──► FaceLayout
 //!                 │     circuit::emit (R) ──► footprints, tracks, vias, hinge copper, pours ──► Board; Led ──► power::analyse (R, nodal)
-//!                 │     diffuser::build (Sheet, FaceLayouts, part heights, board thickness) ──► Diffuser (STL)
-//!                 ├──► guide::{face_labels, pockets} ─► support::build_assembly_support ──► Support (TriMesh STL)
+//!                 │     diffuser::build (Sheet, FaceLayouts, part heights, board thickness) ──► Diffuser (STL; parts laid flat, --max-print)
+//!                 ├──► guide::{face_labels, pockets} ─► support::build_assembly_support ──► Support (TriMesh STL) ─► support::parts::cut_to_fit (--max-print: split, pins)
 //!                 └──► ledmap::build (with Sheet, Led) ──► LedMapFile (json, csv)
 //! Board ──► fill::fill_zones (R) ──► patches::split (one Board per patch) ──► panel::build (R, --panel) ──► kicad::board_files (R) ──┐
 //! TriMesh, LedMapFile, svg, gltf::glb (--glb) ────────────────────────────────────────────────────────────────────────────────────┴──► output::write_all ──► kicad::cli (--drc) ──► fab (R, --fab; guide::fold_order)

@@ -105,6 +105,9 @@ pub struct PrintedPart {
     /// Its box in the print pose (x, y on the bed; z up), mm.
     pub size_mm: [f64; 3],
     pub orientation: Option<crate::support::Orientation>,
+    /// The rigid motion from the model's coordinates to the file's: rows `[a, b, c, t]`, a
+    /// point `p` of the model lands at `(a·p + t₀, b·p + t₁, c·p + t₂)` (mm).
+    pub transform: [[f64; 4]; 3],
     /// The parts it joins.
     pub joins: Vec<usize>,
     /// Pin holes cut into it.

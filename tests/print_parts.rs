@@ -84,10 +84,35 @@ fn dome_support_fits_a_250_x_210_x_210_printer_in_parts_adding_up_to_it() {
         (sum - whole).abs() <= 1e-3 * whole,
         "parts {sum} mm³ vs support {whole} mm³"
     );
-    // the whole support is still written, and it is the parts put together: each part's
-    // vertices are the whole's moved rigidly, so the volumes agree as measured from the files
-    let whole_file = read_stl(&support).signed_volume();
-    assert!((whole_file - whole).abs() < 1e-4 * whole);
+    // the whole support is still written, and each part is a piece of it moved rigidly by
+    // its `transform`: a rotation, and most of the part's vertices are the whole's moved
+    let whole_mesh = read_stl(&support);
+    assert!((whole_mesh.signed_volume() - whole).abs() < 1e-4 * whole);
+    for p in parts {
+        let rows: Vec<[f64; 4]> = serde_json::from_value(p["transform"].clone()).unwrap();
+        let r: Vec<DVec3> = rows.iter().map(|w| DVec3::new(w[0], w[1], w[2])).collect();
+        let t = DVec3::new(rows[0][3], rows[1][3], rows[2][3]);
+        for i in 0..3 {
+            for j in 0..3 {
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!((r[i].dot(r[j]) - want).abs() < 1e-9, "{rows:?}");
+            }
+        }
+        assert!((r[0].cross(r[1]).dot(r[2]) - 1.0).abs() < 1e-9, "a reflection: {rows:?}");
+        let key = |q: DVec3| (q * 100.0).round().as_i64vec3().to_array();
+        let moved: std::collections::HashSet<[i64; 3]> = (whole_mesh.vertices.iter())
+            .map(|&v| key(DVec3::new(r[0].dot(v), r[1].dot(v), r[2].dot(v)) + t))
+            .collect();
+        let file = read_stl(&dir.join(p["file"].as_str().unwrap()));
+        let hits = (file.vertices.iter()).filter(|&&v| moved.contains(&key(v))).count();
+        assert!(
+            2 * hits > file.vertices.len(),
+            "{} of {} vertices of {} are the whole's moved",
+            hits,
+            file.vertices.len(),
+            p["file"]
+        );
+    }
     // a 2 mm shell: the joints have no room for pins, and the run says so
     for j in s["joints"].as_array().unwrap() {
         assert_eq!(j["pins"], 0, "{j}");

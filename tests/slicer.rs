@@ -1,9 +1,9 @@
 //! A real slicer takes what pcbend writes: every STL of the shipped examples (support, hollow
-//! support, diffuser, and each part cut to fit a small printer) and the paper's dome cut for a
-//! 250 × 210 × 210 mm printer go through PrusaSlicer's command line (Debian's
-//! `prusa-slicer`, 0.4 mm nozzle, 0.2 mm layers) on a bed of that size; the dome's whole
-//! support does not fit that bed, which is why it is cut. The diffuser's `print_minutes`
-//! is held within 25 % of PrusaSlicer's own estimate.
+//! support, diffuser, and each part cut to fit a small printer) and the paper's dome's support
+//! and diffuser parts cut for a 250 × 210 × 210 mm printer go through PrusaSlicer's command
+//! line (Debian's `prusa-slicer`, 0.4 mm nozzle, 0.2 mm layers) on a bed of that size; the
+//! dome's whole support does not fit that bed, which is why it is cut. The diffusers'
+//! `print_minutes` is held within 25 % of PrusaSlicer's own estimate.
 //!
 //! Needs `prusa-slicer`: required on CI (`CI=true`, installed by `.ci/run`), a loud SKIPPED
 //! line elsewhere.
@@ -196,12 +196,18 @@ fn the_dome_needs_its_parts_on_a_250_x_210_bed_and_they_slice() {
     };
     let dir = scratch("slice-dome");
     let support = dir.join("dome-support.stl");
+    // the diffuser is the unfolded sheet (337 x 398 mm as one board): boards of at most
+    // 200 x 200 mm give diffuser parts a 250 x 210 bed takes
     let rep = run_report(
         &mesh,
         &dir.join("dome.kicad_pcb"),
         &[
             "--support",
             support.to_str().unwrap(),
+            "--diffuser",
+            dir.join("dome-diffuser.stl").to_str().unwrap(),
+            "--max-board",
+            "200x200",
             "--max-print",
             "250x210x210",
         ],
@@ -218,4 +224,22 @@ fn the_dome_needs_its_parts_on_a_250_x_210_bed_and_they_slice() {
         let m = sliced_minutes(&slicer, part, bed);
         loud(&format!("{}: PrusaSlicer {m:.0} min", part.display()));
     }
+    let diffuser = part_files(&rep, "diffuser", "part_files");
+    assert_eq!(
+        diffuser.len() as u64,
+        rep["diffuser"]["parts"].as_u64().unwrap()
+    );
+    let ps: f64 = diffuser
+        .iter()
+        .map(|p| sliced_minutes(&slicer, p, bed))
+        .sum();
+    let ours = rep["diffuser"]["print_minutes"].as_f64().unwrap();
+    loud(&format!(
+        "dome-081 diffuser, {} parts: print_minutes {ours:.0}, PrusaSlicer {ps:.0} min",
+        diffuser.len()
+    ));
+    assert!(
+        (ours - ps).abs() <= 0.25 * ps,
+        "dome diffuser print_minutes {ours:.0} vs PrusaSlicer {ps:.0}"
+    );
 }

@@ -167,6 +167,7 @@ fn printed(parts: &[PrintPart], path: Option<&std::path::Path>) -> Vec<PrintedPa
             solid_mm3: p.solid_mm3,
             size_mm: p.size.to_array().map(r),
             orientation: Some(p.orientation),
+            transform: p.placement.rows(),
             joins: p.joins.clone(),
             pins: p.pins,
         })

@@ -287,3 +287,69 @@ fn a_pocket_on_a_small_boundary_face_degrades_step_by_step() {
         "{seen:?}"
     );
 }
+
+/// Cut to fit a 40 mm printer, the parts put back (each moved back from its print pose) are
+/// the support: every sample point inside the support lies in exactly one part, or in one of
+/// the pin holes or numbers cut at a joint; every point outside lies in none — the connector's
+/// slot, which two of the cuts cross, among them.
+#[test]
+fn cut_parts_put_back_are_the_support_slot_and_all() {
+    let m = icosahedron(35.0);
+    let pk = header_on(&m, 3);
+    let b = build(&m, &all_hinges(&m, 1.7), &opts(&m, vec![pk.clone()], None)).unwrap();
+    let vol: parts::PrintVolume = "40x40x40".parse().unwrap();
+    let cut = parts::cut_to_fit(&b.out, &m, vol).unwrap();
+    assert!(cut.parts.len() >= 8);
+    let tris = |t: &TriMesh| -> Vec<[DVec3; 3]> {
+        (t.triangles.iter())
+            .map(|x| x.map(|i| t.vertices[i]))
+            .collect()
+    };
+    let whole = tris(&b.out);
+    let parts: Vec<(Vec<[DVec3; 3]>, parts::Placement)> = (cut.parts.iter())
+        .map(|p| (tris(&p.mesh), p.placement))
+        .collect();
+    let inside = |p: DVec3, t: &[[DVec3; 3]]| shell::winding(p, t) > 0.5;
+    // the slot: straight down from the pins' middle, through the solid
+    let n = m.face_normal(pk.face);
+    let mid = pk.pins.iter().copied().sum::<DVec3>() / 4.0;
+    let mut samples: Vec<DVec3> = (1..60).map(|k| mid - n * (k as f64 * 0.5)).collect();
+    // and a deterministic scatter through the whole box
+    let (lo, hi) = b
+        .out
+        .vertices
+        .iter()
+        .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(l, h), v| {
+            (l.min(*v), h.max(*v))
+        });
+    let mut x = 0.5_f64;
+    for _ in 0..400 {
+        let mut r = [0.0; 3];
+        for v in &mut r {
+            x = (x * 3.987 * (1.0 - x)).clamp(1e-6, 1.0 - 1e-6); // logistic map
+            *v = x;
+        }
+        samples.push(lo + (hi - lo) * DVec3::from_array(r));
+    }
+    let (mut inner, mut in_holes, mut slot_empty) = (0, 0, 0);
+    for (k, &p) in samples.iter().enumerate() {
+        let holders = (parts.iter())
+            .filter(|(t, at)| inside(at.apply(p), t))
+            .count();
+        if inside(p, &whole) {
+            inner += 1;
+            // a point in a pin hole or a groove of a joint belongs to no part
+            assert!(holders <= 1, "sample {k} {p} in {holders} parts");
+            in_holes += (holders == 0) as usize;
+        } else {
+            assert_eq!(
+                holders, 0,
+                "sample {k} {p}: outside the support, inside a part"
+            );
+            slot_empty += (k < 59) as usize;
+        }
+    }
+    assert!(inner > 100, "{inner}");
+    assert!(in_holes * 20 < inner, "{in_holes} of {inner} in holes");
+    assert!(slot_empty > 10, "the slot should run through: {slot_empty}");
+}

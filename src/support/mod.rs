@@ -41,8 +41,9 @@
 
 //!
 //! One part per file: [`bevel`] (the chamfered surface), [`shell`] (open surfaces), [`check`]
-//! (the closed-2-manifold checker), [`stl`] (the STL writer); this file holds the public types
-//! and the build steps.
+//! (the closed-2-manifold checker), [`stl`] (the STL writer), [`split`] (a plane cut into
+//! closed pieces) and [`parts`] (the parts that fit a printer, `--max-print`); this file holds
+//! the public types and the build steps.
 
 use crate::fmath::Det as _;
 mod bevel;

@@ -31,7 +31,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use glam::{DVec2, DVec3};
+use glam::{DMat3, DVec2, DVec3};
 use serde::Serialize;
 
 use super::holes::{emit_floor, emit_loops, emit_walls};
@@ -39,7 +39,6 @@ use super::shell::winding;
 use super::split::{self, Cap, Piece, Plane};
 use super::{SupportError, TriMesh, glyph, print};
 use crate::fmath::Det as _;
-use crate::geom::rotate;
 use crate::mesh::Mesh;
 use crate::unfold::fit::{MaxBoard, fit};
 
@@ -107,6 +106,38 @@ pub(crate) struct PrintPart {
     pub joins: Vec<usize>,
     /// Pin holes cut into it.
     pub pins: usize,
+    /// The rigid motion from the model's coordinates to the print pose.
+    pub placement: Placement,
+}
+
+/// A rigid motion: `rot · p + shift`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Placement {
+    pub rot: DMat3,
+    pub shift: DVec3,
+}
+
+impl Placement {
+    #[cfg(test)]
+    pub(crate) fn apply(&self, p: DVec3) -> DVec3 {
+        self.rot * p + self.shift
+    }
+
+    /// Rows `[r0, r1, r2, shift]` of the motion (the report's `transform`), rounded to the
+    /// nanometre and 1e-12 so the JSON is the same on every machine.
+    pub(crate) fn rows(&self) -> [[f64; 4]; 3] {
+        let r = |x: f64, q: f64| (x * q).round() / q + 0.0;
+        let m = self.rot.transpose();
+        std::array::from_fn(|i| {
+            let row = m.col(i);
+            [
+                r(row.x, 1e12),
+                r(row.y, 1e12),
+                r(row.z, 1e12),
+                r(self.shift[i], 1e6),
+            ]
+        })
+    }
 }
 
 /// Where two parts meet.
@@ -181,13 +212,15 @@ pub(crate) fn cut_to_fit(
             .flat_map(|(_, f)| f.iter())
             .filter(|f| f.pin)
             .count();
+        let (placed, placement) = pose.place(&mesh);
         parts.push(PrintPart {
-            mesh: pose.place(&mesh),
+            mesh: placed,
             size: pose.size,
             orientation: pose.orientation(),
             solid_mm3: piece.mesh.signed_volume(),
             joins,
             pins,
+            placement,
         });
     }
     Ok(Parts {
@@ -393,22 +426,21 @@ impl Pose {
 
     /// `m` moved into its pose: turned, then on the bed with its box's corner
     /// [`print::BED_MARGIN`] in from the bed's corner.
-    fn place(&self, m: &TriMesh) -> TriMesh {
+    fn place(&self, m: &TriMesh) -> (TriMesh, Placement) {
         let (a, b, up) = self.frame();
-        let moved: Vec<DVec3> = (m.vertices.iter())
-            .map(|p| {
-                let q = rotate(DVec2::new(p.dot(a), p.dot(b)), self.angle);
-                DVec3::new(q.x, q.y, p.dot(up))
-            })
-            .collect();
+        let (s, c) = self.angle.sin_cos_det();
+        // the rows: the bed's x and y (the footprint turned by `angle`), then up
+        let rot = DMat3::from_cols(a * c - b * s, a * s + b * c, up).transpose();
+        let moved: Vec<DVec3> = m.vertices.iter().map(|&p| rot * p).collect();
         let lo = moved
             .iter()
             .fold(DVec3::splat(f64::INFINITY), |l, p| l.min(*p));
-        let at = DVec3::new(print::BED_MARGIN, print::BED_MARGIN, 0.0) - lo;
-        TriMesh {
-            vertices: moved.into_iter().map(|p| p + at).collect(),
+        let shift = DVec3::new(print::BED_MARGIN, print::BED_MARGIN, 0.0) - lo;
+        let placed = TriMesh {
+            vertices: moved.into_iter().map(|p| p + shift).collect(),
             triangles: m.triangles.clone(),
-        }
+        };
+        (placed, Placement { rot, shift })
     }
 }
 
@@ -492,13 +524,15 @@ pub(crate) fn lay_flat(
                 volume: vol.to_string(),
             }
         })?;
+    let (mesh, placement) = pose.place(m);
     Ok(PrintPart {
-        mesh: pose.place(m),
+        mesh,
         size: pose.size,
         orientation: pose.orientation(),
         solid_mm3: m.signed_volume(),
         joins: Vec::new(),
         pins: 0,
+        placement,
     })
 }
 
