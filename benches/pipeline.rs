@@ -200,12 +200,28 @@ fn whole_runs(shared: &std::path::Path) {
     );
 }
 
-/// Vertices of every `(filled_polygon …)` of a written board (one line each).
+/// Vertices of every `(filled_polygon …)` of a board file, ours (one line each) or as KiCad
+/// saves it (over many lines): the points inside each block, up to its closing parenthesis.
 fn fill_vertices(text: &str) -> usize {
-    (text.lines())
-        .filter(|l| l.trim_start().starts_with("(filled_polygon"))
-        .map(|l| l.matches("(xy ").count())
-        .sum()
+    let mut n = 0;
+    let mut rest = text;
+    while let Some(i) = rest.find("(filled_polygon") {
+        rest = &rest[i..];
+        let mut depth = 0usize;
+        let end = (rest.char_indices())
+            .find(|&(_, c)| {
+                match c {
+                    '(' => depth += 1,
+                    ')' => depth -= 1,
+                    _ => {}
+                }
+                depth == 0
+            })
+            .map_or(rest.len(), |(k, _)| k);
+        n += rest[..end].matches("(xy ").count();
+        rest = &rest[end..];
+    }
+    n
 }
 
 /// The Python that has KiCad's `pcbnew` module: Debian's (KiCad installs it there), else the

@@ -118,16 +118,26 @@ def main():
     else:
         cx, cy = centre[0], centre[1]
     close = render(without_lids(tris), (620, 620), 50, -25, window=(cx, cy, 13.0))
+    save_row(
+        dst,
+        [
+            (whole, "the whole part, as printed (plates, folding strips, housings)"),
+            (close, "close-up with the lids cut away: a cavity over every module, a hinge strip"),
+        ],
+        (13.8, 6.6),
+    )
+
+
+def save_row(dst, tiles, figsize):
+    """Writes the rendered `(image, title)` tiles side by side (widths as the images')."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axs = plt.subplots(1, 2, figsize=(13.8, 6.6), dpi=90, gridspec_kw={"width_ratios": [760, 620]})
-    for ax, im, title in [
-        (axs[0], whole, "the whole part, as printed (plates, folding strips, housings)"),
-        (axs[1], close, "close-up with the lids cut away: a cavity over every module, a hinge strip"),
-    ]:
+    widths = [im.shape[1] for im, _ in tiles]
+    fig, axs = plt.subplots(1, len(tiles), figsize=figsize, dpi=90, gridspec_kw={"width_ratios": widths})
+    for ax, (im, title) in zip(axs if len(tiles) > 1 else [axs], tiles):
         ax.imshow(im, interpolation="lanczos")
         ax.set_title(title, fontsize=10)
         ax.set_axis_off()

@@ -11,7 +11,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from render_diffuser import read_stl, render  # noqa: E402
+from render_diffuser import read_stl, render, save_row  # noqa: E402
 
 
 def main():
@@ -22,18 +22,7 @@ def main():
         path, _, view = path_view.partition("@")
         elev, azim = (float(v) for v in (view or "30,-60").split(","))
         tiles.append((render(read_stl(path), (520, 520), elev, azim), title or os.path.basename(path)))
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axs = plt.subplots(1, len(tiles), figsize=(4.6 * len(tiles), 4.9), dpi=90)
-    for ax, (im, title) in zip(axs if len(tiles) > 1 else [axs], tiles):
-        ax.imshow(im, interpolation="lanczos")
-        ax.set_title(title, fontsize=10)
-        ax.set_axis_off()
-    fig.tight_layout(pad=1.2)
-    fig.savefig(dst)
+    save_row(dst, tiles, (4.6 * len(tiles), 4.9))
 
 
 if __name__ == "__main__":

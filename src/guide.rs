@@ -285,7 +285,7 @@ fn support_parts(parts: &crate::support::parts::Parts) -> String {
              face; glue the faces together, matching the engraved numbers (\"3-5\" on part 3 \
              meets \"5-3\" on part 5). Joints without pins are glued face to face, lined up \
              by the outside.\n",
-            2.0 * print::PIN_DEPTH - 0.5,
+            print::PIN_LENGTH,
             print::PIN_DIAMETER,
         );
         for j in &parts.joints {

@@ -98,13 +98,18 @@ fn dome_support_fits_a_250_x_210_x_210_printer_in_parts_adding_up_to_it() {
                 assert!((r[i].dot(r[j]) - want).abs() < 1e-9, "{rows:?}");
             }
         }
-        assert!((r[0].cross(r[1]).dot(r[2]) - 1.0).abs() < 1e-9, "a reflection: {rows:?}");
+        assert!(
+            (r[0].cross(r[1]).dot(r[2]) - 1.0).abs() < 1e-9,
+            "a reflection: {rows:?}"
+        );
         let key = |q: DVec3| (q * 100.0).round().as_i64vec3().to_array();
         let moved: std::collections::HashSet<[i64; 3]> = (whole_mesh.vertices.iter())
             .map(|&v| key(DVec3::new(r[0].dot(v), r[1].dot(v), r[2].dot(v)) + t))
             .collect();
         let file = read_stl(&dir.join(p["file"].as_str().unwrap()));
-        let hits = (file.vertices.iter()).filter(|&&v| moved.contains(&key(v))).count();
+        let hits = (file.vertices.iter())
+            .filter(|&&v| moved.contains(&key(v)))
+            .count();
         assert!(
             2 * hits > file.vertices.len(),
             "{} of {} vertices of {} are the whole's moved",

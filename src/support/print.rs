@@ -46,9 +46,12 @@ pub(crate) const PIN_DIAMETER: f64 = 1.75;
 /// this circle, so no flat of it cuts into the pin.
 pub(crate) const PIN_HOLE: f64 = 2.0;
 
-/// Depth of each pin hole, mm (softsolder.com, as above: 5 mm); the pin is cut 0.5 mm
-/// shorter than both holes together so the faces close.
+/// Depth of each pin hole, mm (softsolder.com, as above: 5 mm).
 pub(crate) const PIN_DEPTH: f64 = 5.0;
+
+/// Length to cut each pin, mm: 0.5 mm shorter than both holes together, so the faces close
+/// over a pin that went in a little crooked or on a drop of glue.
+pub(crate) const PIN_LENGTH: f64 = 2.0 * PIN_DEPTH - 0.5;
 
 /// Room kept clear along every edge of the bed, mm. PrusaSlicer 2.5's arrange refuses a
 /// part that spans the bed to within a fraction of a millimetre (measured here: a 249.7 mm
