@@ -239,31 +239,25 @@ pub(crate) fn fold_order(mesh: &Mesh, sheet: &Sheet, support: Option<&Support>) 
             );
         }
     }
-    if let Some(parts) = support.and_then(|sp| sp.parts.as_ref()) {
-        s += &support_parts(parts);
-    }
     s
 }
 
-/// How the parts of a support cut to fit the printer (`--max-print`) go together.
-fn support_parts(parts: &crate::support::parts::Parts) -> String {
+/// How the parts of a support cut to fit the printer (`--max-print`) go together; `files`
+/// names each part's STL.
+pub(crate) fn support_parts(parts: &crate::support::parts::Parts, files: &[String]) -> String {
     use crate::support::print;
     let n = parts.parts.len();
     let mut s = format!(
-        "\nThe support in {n} printed part{} (SUPPORT-p1.stl{}, each in its print pose)\n\
-         ---------------------------------------------------------------\n",
+        "\nThe support in {n} printed part{}, each file in its print pose\n\
+         ------------------------------------------------------\n",
         if n == 1 { "" } else { "s" },
-        if n > 1 {
-            format!(" .. SUPPORT-p{n}.stl")
-        } else {
-            String::new()
-        },
     );
     for (k, p) in parts.parts.iter().enumerate() {
         let joins: Vec<String> = p.joins.iter().map(|j| j.to_string()).collect();
         s += &format!(
-            "Part {}: {:.0} x {:.0} x {:.0} mm{}{}\n",
+            "Part {} ({}): {:.0} x {:.0} x {:.0} mm{}{}\n",
             k + 1,
+            files.get(k).map_or("", |f| f.as_str()),
             p.size.x,
             p.size.y,
             p.size.z,
@@ -304,6 +298,26 @@ fn support_parts(parts: &crate::support::parts::Parts) -> String {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn the_notes_list_each_part_with_its_file_and_each_joint_with_its_pins() {
+        let mesh = crate::testmesh::icosahedron(35.0);
+        let (solid, _) =
+            crate::support::build_support(&mesh, &[], &crate::support::SupportOptions::default())
+                .unwrap();
+        let vol = "40x40x40".parse().unwrap();
+        let parts = crate::support::parts::cut_to_fit(&solid, &mesh, vol).unwrap();
+        let files: Vec<String> = (1..=parts.parts.len())
+            .map(|k| format!("ico-support-p{k}.stl"))
+            .collect();
+        let text = support_parts(&parts, &files);
+        for (k, f) in files.iter().enumerate() {
+            assert!(text.contains(&format!("Part {} ({f}): ", k + 1)), "{text}");
+        }
+        assert!(text.contains("9.5 mm piece of 1.75 mm filament"), "{text}");
+        let joint_lines = text.lines().filter(|l| l.starts_with("  part ")).count();
+        assert_eq!(joint_lines, parts.joints.len());
+    }
+
     use super::*;
 
     fn face(trimmed: [DVec2; 3]) -> PlacedFace {

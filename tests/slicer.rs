@@ -1,9 +1,10 @@
-//! A real slicer takes what pcbend writes: every STL of the shipped examples (support, hollow
-//! support, diffuser, and each part cut to fit a small printer) and the paper's dome's support
-//! and diffuser parts cut for a 250 × 210 × 210 mm printer go through PrusaSlicer's command
-//! line (Debian's `prusa-slicer`, 0.4 mm nozzle, 0.2 mm layers) on a bed of that size; the
-//! dome's whole support does not fit that bed, which is why it is cut. The diffusers'
-//! `print_minutes` is held within 25 % of PrusaSlicer's own estimate.
+//! A real slicer takes what pcbend writes: every STL of the shipped examples and of the
+//! paper's icosa-020 (support, hollow support, diffuser, and each part cut to fit a small
+//! printer) and the paper's dome's support parts cut for a 250 × 210 × 210 mm printer go
+//! through PrusaSlicer's command line (Debian's `prusa-slicer`, 0.4 mm nozzle, 0.2 mm layers)
+//! on a bed of that size; the dome's whole support does not fit that bed, which is why it is
+//! cut. The diffusers' `print_minutes` is held within 25 % of PrusaSlicer's own estimate (the
+//! dome's diffuser, four parts, by hand: `--ignored`).
 //!
 //! Needs `prusa-slicer`: required on CI (`CI=true`, installed by `.ci/run`), a loud SKIPPED
 //! line elsewhere.
@@ -120,68 +121,73 @@ fn the_examples_supports_diffusers_and_parts_slice() {
     let Some(slicer) = slicer("the_examples_supports_diffusers_and_parts_slice") else {
         return;
     };
-    let bed = [250.0, 210.0, 210.0];
     for name in ["icosahedron-35mm", "tetrahedron-40mm"] {
-        let dir = scratch(&format!("slice-{name}"));
         let mesh = root().join(format!("examples/{name}.off"));
-        let at = |f: &str| dir.join(format!("{name}-{f}"));
-        let rep = run_report(
-            &mesh,
-            &dir.join(format!("{name}.kicad_pcb")),
-            &[
-                "--support",
-                at("support.stl").to_str().unwrap(),
-                "--diffuser",
-                at("diffuser.stl").to_str().unwrap(),
-            ],
-            name,
-        );
-        sliced_minutes(&slicer, &at("support.stl"), bed);
-        let ps = sliced_minutes(&slicer, &at("diffuser.stl"), bed);
-        let ours = rep["diffuser"]["print_minutes"].as_f64().unwrap();
-        assert!(
-            (ours - ps).abs() <= 0.25 * ps,
-            "{name}: diffuser print_minutes {ours:.0} vs PrusaSlicer {ps:.0}"
-        );
-        loud(&format!(
-            "{name}: diffuser print_minutes {ours:.0}, PrusaSlicer {ps:.0} min"
-        ));
-        // hollow, and cut for a printer a third of the object's size
-        let hollow = dir.join("hollow");
-        std::fs::create_dir_all(&hollow).unwrap();
-        let rep = run_report(
-            &mesh,
-            &hollow.join(format!("{name}.kicad_pcb")),
-            &[
-                "--support",
-                hollow.join("support.stl").to_str().unwrap(),
-                "--support-shell",
-                "3",
-                "--max-print",
-                "40x40x40",
-            ],
-            name,
-        );
-        sliced_minutes(&slicer, &hollow.join("support.stl"), bed);
-        let cut = dir.join("cut");
-        std::fs::create_dir_all(&cut).unwrap();
-        let rep_cut = run_report(
-            &mesh,
-            &cut.join(format!("{name}.kicad_pcb")),
-            &[
-                "--support",
-                cut.join("support.stl").to_str().unwrap(),
-                "--max-print",
-                "40x40x40",
-            ],
-            name,
-        );
-        for part in part_files(&rep, "support", "parts")
-            .into_iter()
-            .chain(part_files(&rep_cut, "support", "parts"))
-        {
-            sliced_minutes(&slicer, &part, [40.0, 40.0, 40.0]);
-        }
+        slice_everything(&slicer, name, &mesh, "small");
+    }
+}
+
+#[test]
+fn a_paper_meshs_supports_diffuser_and_parts_slice() {
+    let test = "a_paper_meshs_supports_diffuser_and_parts_slice";
+    let Some(slicer) = slicer(test) else {
+        return;
+    };
+    let Some(mesh) = paper_mesh("icosa-020") else {
+        return skip_no_mesh(test, "icosa-020");
+    };
+    slice_everything(&slicer, "icosa-020", &mesh, "big");
+}
+
+/// Every STL pcbend writes for `mesh` (a closed one) through PrusaSlicer: the support and
+/// the diffuser on a 250 x 210 x 210 bed (the diffuser's estimate within 25 %), the hollow
+/// support, and each part of both cut for a 40 mm printer on a 40 mm bed.
+fn slice_everything(slicer: &Path, name: &str, mesh: &Path, module: &str) {
+    let bed = [250.0, 210.0, 210.0];
+    let dir = scratch(&format!("slice-{name}"));
+    let at = |f: &str| dir.join(format!("{name}-{f}"));
+    let rep = run_report(
+        mesh,
+        &dir.join(format!("{name}.kicad_pcb")),
+        &[
+            "--module",
+            module,
+            "--support",
+            at("support.stl").to_str().unwrap(),
+            "--diffuser",
+            at("diffuser.stl").to_str().unwrap(),
+        ],
+        name,
+    );
+    sliced_minutes(slicer, &at("support.stl"), bed);
+    let ps = sliced_minutes(slicer, &at("diffuser.stl"), bed);
+    let ours = rep["diffuser"]["print_minutes"].as_f64().unwrap();
+    assert!(
+        (ours - ps).abs() <= 0.25 * ps,
+        "{name}: diffuser print_minutes {ours:.0} vs PrusaSlicer {ps:.0}"
+    );
+    loud(&format!(
+        "{name}: diffuser print_minutes {ours:.0}, PrusaSlicer {ps:.0} min"
+    ));
+    // hollow, and cut for a printer a third of the object's size
+    let mut parts = Vec::new();
+    for (sub, extra) in [("hollow", &["--support-shell", "3"][..]), ("cut", &[][..])] {
+        let d = dir.join(sub);
+        std::fs::create_dir_all(&d).unwrap();
+        let support = d.join("support.stl");
+        let mut args = vec![
+            "--support",
+            support.to_str().unwrap(),
+            "--max-print",
+            "40x40x40",
+        ];
+        args.extend_from_slice(extra);
+        let rep = run_report(mesh, &d.join(format!("{name}.kicad_pcb")), &args, name);
+        sliced_minutes(slicer, &support, bed);
+        parts.extend(part_files(&rep, "support", "parts"));
+    }
+    for part in parts {
+        sliced_minutes(slicer, &part, [40.0, 40.0, 40.0]);
     }
 }
 
@@ -196,18 +202,12 @@ fn the_dome_needs_its_parts_on_a_250_x_210_bed_and_they_slice() {
     };
     let dir = scratch("slice-dome");
     let support = dir.join("dome-support.stl");
-    // the diffuser is the unfolded sheet (337 x 398 mm as one board): boards of at most
-    // 200 x 200 mm give diffuser parts a 250 x 210 bed takes
     let rep = run_report(
         &mesh,
         &dir.join("dome.kicad_pcb"),
         &[
             "--support",
             support.to_str().unwrap(),
-            "--diffuser",
-            dir.join("dome-diffuser.stl").to_str().unwrap(),
-            "--max-board",
-            "200x200",
             "--max-print",
             "250x210x210",
         ],
@@ -224,6 +224,37 @@ fn the_dome_needs_its_parts_on_a_250_x_210_bed_and_they_slice() {
         let m = sliced_minutes(&slicer, part, bed);
         loud(&format!("{}: PrusaSlicer {m:.0} min", part.display()));
     }
+}
+
+/// The dome's diffuser in the parts a 250 x 210 bed takes, and its print estimate against
+/// PrusaSlicer's (about 4 minutes of slicing: by hand, `-- --ignored`).
+#[test]
+#[ignore = "slices 2 079 housings (about 4 min); run with --ignored"]
+fn the_domes_diffuser_parts_slice_and_the_estimate_holds() {
+    let test = "the_domes_diffuser_parts_slice_and_the_estimate_holds";
+    let Some(slicer) = slicer(test) else {
+        return;
+    };
+    let Some(mesh) = paper_mesh("dome-081") else {
+        return skip_no_mesh(test, "dome-081");
+    };
+    let dir = scratch("slice-dome-diffuser");
+    // the diffuser is the unfolded sheet (337 x 398 mm as one board): boards of at most
+    // 200 x 200 mm give diffuser parts a 250 x 210 bed takes
+    let rep = run_report(
+        &mesh,
+        &dir.join("dome.kicad_pcb"),
+        &[
+            "--diffuser",
+            dir.join("dome-diffuser.stl").to_str().unwrap(),
+            "--max-board",
+            "200x200",
+            "--max-print",
+            "250x210x210",
+        ],
+        "dome",
+    );
+    let bed = [250.0, 210.0, 210.0];
     let diffuser = part_files(&rep, "diffuser", "part_files");
     assert_eq!(
         diffuser.len() as u64,

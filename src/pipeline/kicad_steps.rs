@@ -99,6 +99,16 @@ fn packages<'a>(
     dir: &Path,
 ) -> Vec<(WrittenBoard<'a>, PathBuf, String)> {
     let mut hint = crate::guide::fold_order(&d.mesh, &d.sheet, support);
+    if let (Some(parts), Some(path)) = (support.and_then(|s| s.parts.as_ref()), &cfg.support) {
+        let files: Vec<String> = (super::outputs::part_paths(path))
+            .take(parts.parts.len())
+            .map(|p| {
+                p.file_name()
+                    .map_or_else(String::new, |f| f.to_string_lossy().into_owned())
+            })
+            .collect();
+        hint += &crate::guide::support_parts(parts, &files);
+    }
     if d.circuit.as_ref().is_some_and(|c| c.feeds.explicit) {
         hint = outputs_note(rep) + &hint;
     }
