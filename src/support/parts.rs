@@ -150,8 +150,8 @@ pub struct Joint {
     pub pins: usize,
     /// Whether the part numbers are engraved on both faces.
     pub labelled: bool,
-    /// Narrowest the joint's face is where the pins would go, mm: the width of the wall the
-    /// cut crosses (twice the largest distance to the face's edge).
+    /// How wide the joint's face is where it is widest, mm: twice the largest distance from
+    /// its edge (for a shell, the wall the cut crosses).
     pub width_mm: f64,
 }
 
@@ -183,10 +183,11 @@ pub(crate) fn cut_to_fit(
     let (features, joints) = plan_joints(&pieces, &planes, &mut warnings);
     let mut parts = Vec::with_capacity(pieces.len());
     for (i, piece) in pieces.iter().enumerate() {
-        let jobs = features.get(&i).cloned().unwrap_or_default();
+        let mut jobs = features.get(&i).cloned().unwrap_or_default();
         let mesh = match finish(piece, &jobs, &planes) {
             Ok(m) => m,
             Err(e) => {
+                jobs.clear();
                 warnings.push(format!(
                     "part {}: its pin holes and part numbers could not be cut ({e}); it is \
                      written without them",
@@ -195,8 +196,12 @@ pub(crate) fn cut_to_fit(
                 piece.mesh.clone()
             }
         };
+        // the planner kept only pieces that fit, and the holes leave the outside as it was
         let pose = pose(piece, &planes, vol).ok_or_else(|| {
-            SupportError::Print(format!("part {} no longer fits after its joints", i + 1))
+            SupportError::Print(format!(
+                "internal error: part {} was planned to fit but does not",
+                i + 1
+            ))
         })?;
         let mut joins: Vec<usize> = (joints.iter())
             .filter_map(|j| {
@@ -751,18 +756,21 @@ fn plan_joints(
             continue;
         };
         let fr = CapFrame::new(planes[cap.cut]);
-        for &i in below {
-            for &j in above {
-                let Some(ri) = region(&pieces[i], *cap, &fr) else {
-                    continue;
-                };
-                let Some(rj) = region(&pieces[j], above_cap, &fr) else {
-                    continue;
-                };
+        // each side's cap region once, then every pair of the cut
+        let regions = |ids: &[usize], c: Cap| -> Vec<(usize, Region)> {
+            (ids.iter())
+                .filter_map(|&k| region(&pieces[k], c, &fr).map(|r| (k, r)))
+                .collect()
+        };
+        let (below, above) = (regions(below, *cap), regions(above, above_cap));
+        for (i, ri) in &below {
+            let i = *i;
+            for (j, rj) in &above {
+                let j = *j;
                 let (a, b) = (i.min(j) + 1, i.max(j) + 1);
                 let text_len = format!("{a}-{b}").len();
                 let Some(jp) = joint_plan(
-                    [(&pieces[i], *cap, &ri), (&pieces[j], above_cap, &rj)],
+                    [(&pieces[i], *cap, ri), (&pieces[j], above_cap, rj)],
                     &fr,
                     text_len,
                 ) else {
