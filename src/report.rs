@@ -295,6 +295,15 @@ impl Report {
                 };
                 s += &format!("; connector pocket on face {} ({way})", p.face);
             }
+            if let Some(vol) = &sp.max_print {
+                let pinned = sp.joints.iter().filter(|j| j.pins > 0).count();
+                s += &format!(
+                    "\n  printed parts: {} for {vol} mm ({} joint{}, {pinned} pinned)",
+                    sp.parts.len(),
+                    sp.joints.len(),
+                    if sp.joints.len() == 1 { "" } else { "s" },
+                );
+            }
         }
         if let Some(d) = &self.diffuser {
             s += &format!(

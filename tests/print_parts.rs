@@ -284,3 +284,40 @@ fn bad_print_volumes_are_usage_errors() {
         assert!(!board.exists() && !sup.exists());
     }
 }
+
+#[test]
+fn the_summary_says_how_many_parts_and_joints() {
+    let dir = scratch("print-summary");
+    let board = dir.join("ico.kicad_pcb");
+    let sup = dir.join("ico-support.stl");
+    let out = common::run_ok(
+        &[
+            root()
+                .join("examples/icosahedron-35mm.off")
+                .to_str()
+                .unwrap(),
+            "-o",
+            board.to_str().unwrap(),
+            "--support",
+            sup.to_str().unwrap(),
+            "--max-print",
+            "40x40x40",
+        ],
+        "summary",
+    );
+    let text =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    let line = (text.lines())
+        .find(|l| l.trim_start().starts_with("printed parts:"))
+        .unwrap_or_else(|| panic!("no parts line in {text}"));
+    assert!(
+        line.contains(" for 40x40x40 mm (") && line.contains(" joints, "),
+        "{line}"
+    );
+    for k in 1..=8 {
+        assert!(
+            dir.join(format!("ico-support-p{k}.stl")).is_file(),
+            "part {k}"
+        );
+    }
+}
