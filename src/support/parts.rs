@@ -176,13 +176,14 @@ pub(crate) fn cut_to_fit(
         vol,
         planes: Vec::new(),
     };
-    let mut pieces = Vec::new();
-    planner.plan(Piece::whole(support.clone()), 0, &mut pieces)?;
+    let mut planned = Vec::new();
+    planner.plan(Piece::whole(support.clone()), 0, &mut planned)?;
     let planes = planner.planes;
+    let (pieces, poses): (Vec<Piece>, Vec<Pose>) = planned.into_iter().unzip();
     let mut warnings = Vec::new();
     let (features, joints) = plan_joints(&pieces, &planes, &mut warnings);
     let mut parts = Vec::with_capacity(pieces.len());
-    for (i, piece) in pieces.iter().enumerate() {
+    for (i, (piece, pose)) in pieces.iter().zip(poses).enumerate() {
         let mut jobs = features.get(&i).cloned().unwrap_or_default();
         let mesh = match finish(piece, &jobs, &planes) {
             Ok(m) => m,
@@ -196,13 +197,7 @@ pub(crate) fn cut_to_fit(
                 piece.mesh.clone()
             }
         };
-        // the planner kept only pieces that fit, and the holes leave the outside as it was
-        let pose = pose(piece, &planes, vol).ok_or_else(|| {
-            SupportError::Print(format!(
-                "internal error: part {} was planned to fit but does not",
-                i + 1
-            ))
-        })?;
+        // the pose the planner found: the holes leave the outside as it was
         let mut joins: Vec<usize> = (joints.iter())
             .filter_map(|j| {
                 (j.a == i + 1)
@@ -278,26 +273,31 @@ struct Planner<'m> {
 const AXES: [DVec3; 3] = [DVec3::X, DVec3::Y, DVec3::Z];
 
 impl Planner<'_> {
-    /// Appends to `out` the parts `piece` is cut into (the module documentation's rule).
+    /// Appends to `out` the parts `piece` is cut into (the module documentation's rule),
+    /// each with the pose it fits in.
     fn plan(
         &mut self,
         piece: Piece,
         halvings: usize,
-        out: &mut Vec<Piece>,
+        out: &mut Vec<(Piece, Pose)>,
     ) -> Result<(), SupportError> {
-        if pose(&piece, &self.planes, self.vol).is_some() {
-            out.push(piece);
+        if let Some(p) = pose(&piece, &self.planes, self.vol) {
+            out.push((piece, p));
             return Ok(());
         }
         for k in 2..=MAX_SLABS {
-            let mut best: Option<Vec<Piece>> = None;
+            let mut best: Option<Vec<(Piece, Pose)>> = None;
             for axis in AXES {
                 let Some(pieces) = self.slabs(&piece, axis, k) else {
                     continue;
                 };
-                let all_fit = (pieces.iter()).all(|p| pose(p, &self.planes, self.vol).is_some());
-                if all_fit && best.as_ref().is_none_or(|b| pieces.len() < b.len()) {
-                    best = Some(pieces);
+                let posed: Option<Vec<(Piece, Pose)>> = (pieces.into_iter())
+                    .map(|p| pose(&p, &self.planes, self.vol).map(|o| (p, o)))
+                    .collect();
+                if let Some(posed) = posed
+                    && best.as_ref().is_none_or(|b| posed.len() < b.len())
+                {
+                    best = Some(posed);
                 }
             }
             if let Some(b) = best {
