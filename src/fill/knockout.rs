@@ -43,6 +43,48 @@ pub(crate) fn rounded_hull(core: &[DVec2], r: f64, max_error: f64) -> Vec<DVec2>
     convex_hull(pts)
 }
 
+/// A knockout grown once more, by `grow`, for the minimum-width opening: the convex hull of
+/// `core` plus the Minkowski sum of the circumscribed `r` polygon ([`rounded_hull`]'s) with a
+/// circumscribed `grow` polygon of `k` times as many sides, the first polygon's edge directions
+/// among them (`k` the fewest that keep its corners within `sagitta` of the `grow` circle).
+///
+/// Why: eroding the pour by `grow` is cutting out every knockout grown by `grow`, and because
+/// every edge direction of [`rounded_hull`]`(core, r, max_error)` is one of this polygon's, moving
+/// its edges back in by `grow` (the opening's dilation) gives that knockout again, corner for
+/// corner: a lone knockout comes out of the opening with the vertices it went in with.
+pub(crate) fn grown_hull(
+    core: &[DVec2],
+    r: f64,
+    max_error: f64,
+    grow: f64,
+    sagitta: f64,
+) -> Vec<DVec2> {
+    let n = circle_sides(r, max_error);
+    let rr = r / (PI / n as f64).cos_det();
+    let mut k = 1;
+    while grow * (1.0 / (PI / (n * k) as f64).cos_det() - 1.0) > sagitta {
+        k += 1;
+    }
+    let m = n * k;
+    let gr = grow / (PI / m as f64).cos_det();
+    // corner j of the fine polygon plus the corner of the coarse one extreme in its direction
+    let q: Vec<DVec2> = (0..m)
+        .map(|j| {
+            let fine = DVec2::from_angle(TAU * (j as f64 + 0.5) / m as f64) * gr;
+            let coarse = DVec2::from_angle(TAU * ((j / k) as f64 + 0.5) / n as f64) * rr;
+            fine + coarse
+        })
+        .collect();
+    if core.len() == 1 {
+        return q.iter().map(|&d| core[0] + d).collect();
+    }
+    let mut pts = Vec::with_capacity(core.len() * m);
+    for &d in &q {
+        pts.extend(core.iter().map(|&c| c + d));
+    }
+    convex_hull(pts)
+}
+
 /// The polyline of a path whose arcs are flattened so no chord lies farther than `sagitta`
 /// from its arc (the caller grows the chords by that much to cover the arcs).
 pub(crate) fn flatten(path: &ArcPath, sagitta: f64) -> Vec<DVec2> {
@@ -338,6 +380,42 @@ mod tests {
                 let mid = (*a + b) / 2.0;
                 assert!((mid - DVec2::new(1.0, 2.0)).length() >= r - 1e-12);
             }
+        }
+    }
+
+    /// The grown polygon holds the knockout grown by the disc, stays within the allowed
+    /// error of it, and moving its edges back in by the growth gives the knockout again.
+    #[test]
+    fn grown_knockouts_shrink_back_to_the_knockout() {
+        let core = [DVec2::new(0.0, 0.0), DVec2::new(1.3, 0.4)];
+        let (r, e, g, s) = (0.3, 0.005, 0.099, 0.0005);
+        let k = rounded_hull(&core, r, e);
+        let grown = grown_hull(&core, r, e, g, s);
+        // every corner of the grown polygon lies within g + e·(r+g)/r + s of the core hull,
+        // every edge at least g beyond the knockout
+        for (i, a) in grown.iter().enumerate() {
+            let b = grown[(i + 1) % grown.len()];
+            let d = (b - a).normalize();
+            let out = DVec2::new(d.y, -d.x);
+            let support = k.iter().map(|p| p.dot(out)).fold(f64::MIN, f64::max);
+            assert!(
+                a.dot(out) >= support + g - 1e-9,
+                "edge {i} closer than the growth"
+            );
+            assert!(
+                a.dot(out) <= support + g + s + 1e-9,
+                "edge {i} farther than the error"
+            );
+        }
+        // shrinking back: the half-planes of the grown edges moved in by g contain exactly
+        // the knockout's corners on their lines (each knockout corner is on some moved edge)
+        for p in &k {
+            let on = (0..grown.len()).any(|i| {
+                let (a, b) = (grown[i], grown[(i + 1) % grown.len()]);
+                let d = (b - a).normalize();
+                (d.perp_dot(*p - a) - g).abs() < 1e-9
+            });
+            assert!(on, "knockout corner {p} is not on a moved edge");
         }
     }
 

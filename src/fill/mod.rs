@@ -10,8 +10,12 @@
 //!    Edge.Cuts segment grown by the copper-to-edge clearance (measured from the edge's centre
 //!    line, as KiCad does), all polygons circumscribing their curves ([`knockout`]); same-net
 //!    pads are not cut out at all (solid connection, no thermal spokes);
-//! 3. `min_thickness`: eroded by half of it and dilated back (less KiCad's 1 µm epsilon),
-//!    then intersected with step 2 so the round-trip can never reach into a clearance;
+//! 3. `min_thickness`: eroded by half of it and dilated back (less KiCad's 1 µm epsilon).
+//!    The erosion is folded into steps 1 and 2 instead of being an offset of their result:
+//!    eroding `outline ∩ board − ∪ knockouts` by `h` is `erode(outline) ∩ erode(board) −
+//!    ∪ (knockout ⊕ disc h)`, exactly, and each knockout grown by `h` is again a convex
+//!    polygon ([`knockout::grown_hull`]) whose edges, moved back by `h`, are the knockout's:
+//!    the opening gives every lone clearance hole back vertex for vertex, as KiCad's does;
 //! 4. islands holding no pad, via or track of the zone's net removed (KiCad's default
 //!    "remove islands: always");
 //! 5. rounded to the 1 nm grid and fractured ([`fracture`]).
@@ -23,6 +27,7 @@
 use crate::fmath::Det as _;
 pub(crate) mod fracture;
 pub(crate) mod knockout;
+mod opening;
 
 use std::collections::BTreeMap;
 
@@ -54,11 +59,25 @@ const COLLINEAR_TOLERANCE_NM: i64 = 2;
 /// Largest inward error of the edge-clearance erosion's arcs (mm).
 const EDGE_JOIN_SAGITTA: f64 = 0.0005;
 
-/// Largest inward error of the `min_thickness` erosion's arcs (mm); see step 3. The opening
-/// erodes this much further than KiCad's, so a neck up to `2 ×` this wider than the minimum,
-/// which KiCad keeps, is cut here: at 2.5 µm such a neck beside a hinge's gnd stub left that
-/// stub unconnected (sqtorus-048 at `--max-board 100x100`, patch 9; still at 1 µm).
+/// Largest error of the `min_thickness` erosion (mm): how far beyond the exact erosion the
+/// grown knockouts' corners and the outline's round joins may reach; see step 3. The opening
+/// erodes up to this much further than KiCad's, so a neck up to `2 ×` this wider than the
+/// minimum, which KiCad keeps, may be cut here: at 2.5 µm such a neck beside a hinge's gnd
+/// stub left that stub unconnected (sqtorus-048 at `--max-board 100x100`, patch 9; still at
+/// 1 µm).
 const OPENING_SAGITTA: f64 = 0.0005;
+
+/// How much smaller than the dilation the opening's arcs at the pour's convex corners are
+/// (mm): half of `max_error` at the default rules, what our clearance polygons stand inside
+/// KiCad's at most.
+///
+/// Why: KiCad's clearance polygons stand up to `max_error` outside the true shape (each
+/// turned with its pad), ours up to half of it, so at an acute tip of pour between two
+/// clearances KiCad's opening rounds the tip off further back than ours, by the difference /
+/// sin(half the tip angle): up to 0.0114 mm at some LEDs of the example, past the 0.01 mm
+/// the fill test allows. Pulling our arcs in takes such tips back by as much; elsewhere it
+/// takes a sliver of µm off a rounded corner. Only ever less copper.
+const CORNER_PULL: f64 = 0.0025;
 
 type Ring = Vec<[f64; 2]>;
 type Shapes = Vec<Vec<Ring>>;
@@ -68,16 +87,32 @@ struct Knockout {
     layers: Layers,
     net: String,
     ring: Ring,
+    /// `ring` grown by the opening's erosion ([`knockout::grown_hull`]); `ring` itself when
+    /// the rules ask for no minimum width.
+    grown: Ring,
+    /// The box of `grown`.
     bbox: Aabb,
 }
 
 /// Everything the zones are cut against, built once per board.
 struct Obstacles {
     knockouts: Vec<Knockout>,
-    /// The board (Edge.Cuts contours, even–odd) eroded by the copper-to-edge clearance: one
-    /// erosion of the whole board instead of a grown band per edge segment in every zone.
+    /// The board (Edge.Cuts contours, even–odd) eroded by the copper-to-edge clearance and
+    /// the opening's erosion: one erosion of the whole board instead of a grown band per edge
+    /// segment in every zone.
     board: Vec<(Vec<Ring>, Aabb)>,
-    anchors: Vec<knockout::Anchor>,
+    /// Each zoned net's anchors, by x (a zone looks at the slice under its box).
+    anchors: BTreeMap<String, Vec<knockout::Anchor>>,
+    /// The largest anchor radius: how far beyond a box an anchor can still reach into it.
+    anchor_reach: f64,
+    /// The opening's erosion and dilation (mm; 0 when the rules ask for no minimum width).
+    inset: f64,
+}
+
+/// How far the minimum-width opening erodes and dilates: half the minimum width less KiCad's
+/// epsilon, or 0 when there is no minimum.
+fn opening_inset(rules: &DesignRules) -> f64 {
+    (rules.zone_min_thickness / 2.0 - MIN_THICKNESS_EPSILON).max(0.0)
 }
 
 fn ring_of(pts: &[DVec2]) -> Ring {
@@ -91,17 +126,30 @@ fn bbox_of(r: &Ring) -> Aabb {
 
 impl Obstacles {
     fn new(b: &Board, rules: &DesignRules) -> Obstacles {
-        // half the error budget for flattening arcs, half for circumscribing circles
+        // Half the error budget for flattening arcs, half for circumscribing circles. (All of
+        // it for the circles of pads and vias, as KiCad counts sides, puts a knockout's edges
+        // up to 5 µm from KiCad's where its polygon turns with the pad and ours does not, and
+        // at an acute tip of pour between two knockouts that moved the opening's arc some
+        // 0.01 mm past KiCad's: 6.6e-3 mm² of the example's fill.)
         let sag = rules.max_error / 2.0;
+        let inset = opening_inset(rules);
         let knockouts: Vec<Knockout> = knockout::copper_pieces(b, sag)
-            .into_iter()
+            .into_par_iter()
             .map(|p| {
-                let ring = rounded_ring(&p.core, p.radius + rules.clearance + EXTRA_CLEARANCE, sag);
+                let r = p.radius + rules.clearance + EXTRA_CLEARANCE;
+                let ring = rounded_ring(&p.core, r, sag);
+                let grown = if inset > 0.0 {
+                    let s = OPENING_SAGITTA.min(inset / 2.0);
+                    ring_of(&knockout::grown_hull(&p.core, r, sag, inset, s))
+                } else {
+                    ring.clone()
+                };
                 Knockout {
                     layers: p.layers,
                     net: p.net,
-                    bbox: bbox_of(&ring),
+                    bbox: bbox_of(&grown),
                     ring,
+                    grown,
                 }
             })
             .collect();
@@ -113,7 +161,7 @@ impl Obstacles {
             .map(|c| ring_of(&knockout::flatten(c, sag)))
             .collect();
         let area = contours.overlay(&Vec::<Ring>::new(), OverlayRule::Subject, FillRule::EvenOdd);
-        let by = rules.edge_clearance + EXTRA_CLEARANCE + sag + EDGE_JOIN_SAGITTA;
+        let by = rules.edge_clearance + EXTRA_CLEARANCE + sag + EDGE_JOIN_SAGITTA + inset;
         let step = 2.0 * (1.0 - EDGE_JOIN_SAGITTA / by).acos_det();
         let board = area
             .outline(&OutlineStyle::new(-by).line_join(LineJoin::Round(step)))
@@ -123,10 +171,23 @@ impl Obstacles {
                 (s, bb)
             })
             .collect();
+        let mut anchors: BTreeMap<String, Vec<knockout::Anchor>> = BTreeMap::new();
+        for a in knockout::anchors(b) {
+            anchors.entry(a.net.clone()).or_default().push(a);
+        }
+        for v in anchors.values_mut() {
+            v.sort_by(|a, b| a.at.x.total_cmp(&b.at.x));
+        }
         Obstacles {
             knockouts,
             board,
-            anchors: knockout::anchors(b),
+            anchor_reach: anchors
+                .values()
+                .flatten()
+                .map(|a| a.radius)
+                .fold(0.0, f64::max),
+            anchors,
+            inset,
         }
     }
 }
@@ -198,6 +259,39 @@ impl KnockoutGrid {
     }
 }
 
+/// Whether the ring lies wholly outside one edge of the convex counter-clockwise `hull`
+/// (then it cannot touch anything inside the hull).
+fn beyond_an_edge(r: &Ring, hull: &[DVec2]) -> bool {
+    let n = hull.len();
+    n >= 3
+        && (0..n).any(|i| {
+            let (a, b) = (hull[i], hull[(i + 1) % n]);
+            let e = b - a;
+            r.iter()
+                .all(|p| e.perp_dot(DVec2::new(p[0], p[1]) - a) < 0.0)
+        })
+}
+
+/// `r` cut to the box `w` (Sutherland–Hodgman, one side at a time). On a concave ring the
+/// result may run back and forth along the box's sides, but every point inside the box keeps
+/// its winding number, which is all the non-zero boolean after it reads.
+fn clip_to_box(r: &Ring, w: &Aabb) -> Ring {
+    let mut pts: Vec<DVec2> = r.iter().map(|p| DVec2::new(p[0], p[1])).collect();
+    let sides: [(DVec2, f64); 4] = [
+        (DVec2::X, -w.min.x),
+        (-DVec2::X, w.max.x),
+        (DVec2::Y, -w.min.y),
+        (-DVec2::Y, w.max.y),
+    ];
+    for (n, c) in sides {
+        if pts.is_empty() {
+            break;
+        }
+        pts = crate::geom::clip_convex(&pts, |p| n.dot(p) + c);
+    }
+    ring_of(&pts)
+}
+
 fn rounded_ring(core: &[DVec2], r: f64, max_error: f64) -> Ring {
     ring_of(&knockout::rounded_hull(core, r, max_error))
 }
@@ -217,53 +311,65 @@ pub(crate) fn fill_zones(b: &Board, rules: &DesignRules) -> Vec<ZoneFill> {
 fn fill_zone(z: &Zone, obs: &Obstacles, rules: &DesignRules) -> ZoneFill {
     let outline = ring_of(&z.outline);
     let zb = bbox_of(&outline);
-    // 1. clip to the board
-    let board: Vec<Ring> = obs
-        .board
-        .iter()
+    let inset = obs.inset;
+    // 1. clip to the board: the board's rings cut to the zone's box first (a convex window
+    // keeps every winding number inside it), so this boolean sees the zone's part only
+    let window = Aabb {
+        min: zb.min - DVec2::splat(1.0),
+        max: zb.max + DVec2::splat(1.0),
+    };
+    let board: Vec<Ring> = (obs.board.iter())
         .filter(|(_, bb)| bb.near(&zb, 0.0))
-        .flat_map(|(s, _)| s.iter().cloned())
+        .flat_map(|(s, _)| s.iter())
+        .map(|r| clip_to_box(r, &window))
+        .filter(|r| r.len() >= 3)
         .collect();
-    let on_board: Shapes = vec![outline].overlay(&board, OverlayRule::Intersect, FillRule::NonZero);
+    // 3a. the opening's erosion of the outline (the board's and the knockouts' are built in)
+    let inner: Shapes = if inset > 0.0 {
+        // Round joins put their corners on the arc, so their chords cut up to `sag` into it:
+        // eroding by that much more keeps the opening inside the outline.
+        let sag = OPENING_SAGITTA.min(inset / 2.0);
+        let step = 2.0 * (1.0 - sag / (inset + sag)).acos_det();
+        vec![vec![outline]]
+            .outline(&OutlineStyle::new(-(inset + sag)).line_join(LineJoin::Round(step)))
+    } else {
+        vec![vec![outline]]
+    };
+    let on_board: Shapes = inner.overlay(&board, OverlayRule::Intersect, FillRule::NonZero);
     if on_board.is_empty() {
         return ZoneFill::default();
     }
-    // 2. clearances
+    // 2. clearances, grown by the opening's erosion
+    let hull = crate::geom::convex_hull(z.outline.clone());
     let near: Vec<&Knockout> = (obs.knockouts.iter())
         .filter(|k| k.layers.has(z.layer) && k.net != z.net && k.bbox.near(&zb, 0.0))
+        .filter(|k| !beyond_an_edge(&k.grown, &hull))
         .collect();
-    let cut: Vec<Ring> = near.iter().map(|k| k.ring.clone()).collect();
-    let cleared = on_board.overlay(&cut, OverlayRule::Difference, FillRule::NonZero);
-    // 3. minimum width
-    let half = rules.zone_min_thickness / 2.0 - MIN_THICKNESS_EPSILON;
-    let thick = if half > 0.0 && !cleared.is_empty() {
-        // The erosion's round joins put their corners on the arc, so their chords cut up to
-        // `sag` into it; eroding by that much more keeps the opening inside `cleared`
-        // (no second clip, which would litter the boundary with slivers), at the price of
-        // the fill standing `sag` further back than KiCad's.
-        let sag = OPENING_SAGITTA.min(half / 2.0);
-        let step = 2.0 * (1.0 - sag / (half + sag)).acos_det();
-        let eroded =
-            cleared.outline(&OutlineStyle::new(-(half + sag)).line_join(LineJoin::Round(step)));
-        // The dilation back rounds its arcs as coarsely as KiCad does (`max_error`): inscribed
-        // chords only ever take copper away, and at an acute tip of a pour the opening's tip
-        // moves by (radius error) / sin(half the tip angle), so fine arcs here left tips up to
-        // 0.05 mm past KiCad's on the example board.
-        let back = 2.0 * (1.0 - rules.max_error.min(half / 2.0) / half).acos_det();
-        eroded.outline(&OutlineStyle::new(half).line_join(LineJoin::Round(back)))
+    let grown: Vec<Ring> = near.iter().map(|k| k.grown.clone()).collect();
+    let eroded = on_board.overlay(&grown, OverlayRule::Difference, FillRule::NonZero);
+    // 3. minimum width: the dilation back rounds its arcs as coarsely as KiCad does
+    // (`max_error`): inscribed chords only ever take copper away, and at an acute tip of a
+    // pour the opening's tip moves by (radius error) / sin(half the tip angle), so fine arcs
+    // here left tips up to 0.05 mm past KiCad's on the example board.
+    let thick = if inset > 0.0 && !eroded.is_empty() {
+        let back = 2.0 * (1.0 - rules.max_error.min(inset / 2.0) / inset).acos_det();
+        opening::dilate(&eroded, inset, back, CORNER_PULL.min(inset / 4.0))
     } else {
-        cleared
+        eroded
     };
-    // 3b. The offsets of step 3 are not exact: on rare inputs (seen at clearances of
-    // 0.223–0.25 mm) the erosion loses a knockout's hole and the dilation then grows the
-    // pour up to half the minimum width into that knockout. A shape with a vertex inside a
-    // knockout is clipped by the knockouts once more; the others are kept as they are.
+    let cut: Vec<Ring> = near.iter().map(|k| k.ring.clone()).collect();
+    // 3b. The dilation is not exact: on rare inputs (seen at clearances of 0.223–0.25 mm,
+    // when the erosion was an offset) it grew the pour up to half the minimum width into a
+    // knockout. A shape with a vertex inside a knockout is clipped by the knockouts once
+    // more; the others are kept as they are.
     let thick = reclip_intruders(thick, &near, &cut);
     // 4. islands
-    let anchors: Vec<&knockout::Anchor> = obs
-        .anchors
+    let of_net: &[knockout::Anchor] = obs.anchors.get(&z.net).map_or(&[], |v| v);
+    let lo = of_net.partition_point(|a| a.at.x < zb.min.x - obs.anchor_reach);
+    let hi = of_net.partition_point(|a| a.at.x <= zb.max.x + obs.anchor_reach);
+    let anchors: Vec<&knockout::Anchor> = of_net[lo..hi]
         .iter()
-        .filter(|a| a.layers.has(z.layer) && a.net == z.net)
+        .filter(|a| a.layers.has(z.layer))
         .filter(|a| {
             zb.near(
                 &Aabb {
@@ -274,9 +380,17 @@ fn fill_zone(z: &Zone, obs: &Obstacles, rules: &DesignRules) -> ZoneFill {
             )
         })
         .collect();
+    // an anchor outside a shape's box (grown by its copper) cannot hold it: the box test
+    // first spares the point tests of a face's pour against the anchors of its neighbours
     let kept = thick.into_iter().filter(|s| {
+        let bb = bbox_of(&s[0]);
         anchors.iter().any(|a| {
-            shape_contains(s, a.at) || (a.radius > 0.0 && near_boundary(s, a.at, a.radius))
+            let at = Aabb {
+                min: a.at,
+                max: a.at,
+            };
+            bb.near(&at, a.radius)
+                && (shape_contains(s, a.at) || (a.radius > 0.0 && near_boundary(s, a.at, a.radius)))
         })
     });
     // 5. grid and fracture
