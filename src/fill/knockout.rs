@@ -11,12 +11,13 @@
 //! polygon: the convex hull of all pairwise sums.
 
 use crate::fmath::Det as _;
+use std::collections::BTreeMap;
 use std::f64::consts::{PI, TAU};
 
 use glam::DVec2;
 
 use crate::board::{Board, CopperLayer};
-use crate::geom::{circle_through, convex_hull, in_convex, segment_distance};
+use crate::geom::{circle_through, in_convex, segment_distance};
 use crate::kicad::footprint::{self, Pad};
 use crate::path::ArcPath;
 
@@ -30,35 +31,92 @@ pub(crate) fn circle_sides(r: f64, max_error: f64) -> usize {
     ((PI / half).ceil() as usize).max(8)
 }
 
-/// Minkowski sum of the convex hull of `core` with a disc of radius `r`, circumscribed
-/// within `max_error`; counter-clockwise.
-pub(crate) fn rounded_hull(core: &[DVec2], r: f64, max_error: f64) -> Vec<DVec2> {
+/// The regular polygon circumscribing a circle of radius `r` within `max_error`,
+/// counter-clockwise, its corners at the same angles for every circle of that size. A
+/// knockout is the [`minkowski`] sum of a core's convex hull with it.
+pub(crate) fn disc(r: f64, max_error: f64) -> Vec<DVec2> {
     let n = circle_sides(r, max_error);
     let rr = r / (PI / n as f64).cos_det();
-    let mut pts = Vec::with_capacity(core.len() * n);
-    for k in 0..n {
-        let d = DVec2::from_angle(TAU * (k as f64 + 0.5) / n as f64) * rr;
-        pts.extend(core.iter().map(|&c| c + d));
-    }
-    convex_hull(pts)
+    (0..n)
+        .map(|k| DVec2::from_angle(TAU * (k as f64 + 0.5) / n as f64) * rr)
+        .collect()
 }
 
-/// A knockout grown once more, by `grow`, for the minimum-width opening: the convex hull of
-/// `core` plus the Minkowski sum of the circumscribed `r` polygon ([`rounded_hull`]'s) with a
-/// circumscribed `grow` polygon of `k` times as many sides, the first polygon's edge directions
-/// among them (`k` the fewest that keep its corners within `sagitta` of the `grow` circle).
+/// The Minkowski sum of two convex counter-clockwise polygons (`a` may be one point or a
+/// segment), by merging their edges in order of direction: linear, where the hull of all
+/// pairwise sums sorted every knockout's points (60 000 of them on dome-081 small).
+pub(crate) fn minkowski(a: &[DVec2], b: &[DVec2]) -> Vec<DVec2> {
+    if a.is_empty() || b.is_empty() {
+        return Vec::new();
+    }
+    let lowest_first = |p: &[DVec2]| -> Vec<DVec2> {
+        let k = (0..p.len())
+            .min_by(|&i, &j| p[i].y.total_cmp(&p[j].y).then(p[i].x.total_cmp(&p[j].x)))
+            .unwrap_or(0);
+        p[k..].iter().chain(&p[..k]).copied().collect()
+    };
+    let edges = |p: &[DVec2]| -> Vec<DVec2> {
+        if p.len() < 2 {
+            return Vec::new();
+        }
+        (0..p.len()).map(|i| p[(i + 1) % p.len()] - p[i]).collect()
+    };
+    // From the lowest vertex the edge directions turn once round, from angle 0 up to 2π:
+    // order them by half-turn (upper first), then by the cross product.
+    let upper = |u: DVec2| u.y > 0.0 || (u.y == 0.0 && u.x > 0.0);
+    let cmp = |u: DVec2, v: DVec2| -> std::cmp::Ordering {
+        use std::cmp::Ordering::*;
+        match (upper(u), upper(v)) {
+            (true, false) => Less,
+            (false, true) => Greater,
+            _ => {
+                let c = u.perp_dot(v);
+                if c.abs() <= 1e-12 * u.length() * v.length() {
+                    Equal
+                } else if c > 0.0 {
+                    Less
+                } else {
+                    Greater
+                }
+            }
+        }
+    };
+    let (a, b) = (lowest_first(a), lowest_first(b));
+    let (ea, eb) = (edges(&a), edges(&b));
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut i, mut j) = (0, 0);
+    out.push(a[0] + b[0]);
+    while i < ea.len() || j < eb.len() {
+        let order = match (ea.get(i), eb.get(j)) {
+            (Some(&u), Some(&v)) => cmp(u, v),
+            (Some(_), None) => std::cmp::Ordering::Less,
+            _ => std::cmp::Ordering::Greater,
+        };
+        match order {
+            std::cmp::Ordering::Less => i += 1,
+            std::cmp::Ordering::Greater => j += 1,
+            std::cmp::Ordering::Equal => {
+                i += 1;
+                j += 1;
+            }
+        }
+        out.push(a[i % a.len()] + b[j % b.len()]);
+    }
+    out.pop(); // back at the start
+    out
+}
+
+/// The polygon a core grows by for its knockout grown once more, by `grow`, for the
+/// minimum-width opening: [`disc`]`(r, max_error)` plus a circumscribed `grow` polygon of `k`
+/// times as many sides, the first polygon's edge directions among them (`k` the fewest that
+/// keep its corners within `sagitta` of the `grow` circle).
 ///
 /// Why: eroding the pour by `grow` is cutting out every knockout grown by `grow`, and because
-/// every edge direction of [`rounded_hull`]`(core, r, max_error)` is one of this polygon's, moving
-/// its edges back in by `grow` (the opening's dilation) gives that knockout again, corner for
-/// corner: a lone knockout comes out of the opening with the vertices it went in with.
-pub(crate) fn grown_hull(
-    core: &[DVec2],
-    r: f64,
-    max_error: f64,
-    grow: f64,
-    sagitta: f64,
-) -> Vec<DVec2> {
+/// every edge direction of the knockout is one of this polygon's (or the core's), moving the
+/// grown knockout's edges back in by `grow` (the opening's dilation) gives that knockout again,
+/// corner for corner: a lone knockout comes out of the opening with the vertices it went in
+/// with.
+pub(crate) fn grown_disc(r: f64, max_error: f64, grow: f64, sagitta: f64) -> Vec<DVec2> {
     let n = circle_sides(r, max_error);
     let rr = r / (PI / n as f64).cos_det();
     let mut k = 1;
@@ -68,21 +126,13 @@ pub(crate) fn grown_hull(
     let m = n * k;
     let gr = grow / (PI / m as f64).cos_det();
     // corner j of the fine polygon plus the corner of the coarse one extreme in its direction
-    let q: Vec<DVec2> = (0..m)
+    (0..m)
         .map(|j| {
             let fine = DVec2::from_angle(TAU * (j as f64 + 0.5) / m as f64) * gr;
             let coarse = DVec2::from_angle(TAU * ((j / k) as f64 + 0.5) / n as f64) * rr;
             fine + coarse
         })
-        .collect();
-    if core.len() == 1 {
-        return q.iter().map(|&d| core[0] + d).collect();
-    }
-    let mut pts = Vec::with_capacity(core.len() * m);
-    for &d in &q {
-        pts.extend(core.iter().map(|&c| c + d));
-    }
-    convex_hull(pts)
+        .collect()
 }
 
 /// The polyline of a path whose arcs are flattened so no chord lies farther than `sagitta`
@@ -293,7 +343,6 @@ pub(crate) fn copper_pieces(b: &Board, sagitta: f64) -> Vec<CopperPiece> {
 #[derive(Clone, Debug)]
 pub(crate) struct Anchor {
     pub layers: Layers,
-    pub net: String,
     pub at: DVec2,
     /// 0 for a pad or via centre; half the width for a point on a track's centre line.
     pub radius: f64,
@@ -308,10 +357,11 @@ const TRACK_SAMPLE: f64 = 0.05;
 /// its centre line ending just short of the island — so a track anchors an island within
 /// half its width. A fill island anchored by none of its own net's is removed. Only nets
 /// that have a zone can anchor one, so the copper of the others (the data tracks, by far the
-/// most track length) is not sampled.
-pub(crate) fn anchors(b: &Board) -> Vec<Anchor> {
+/// most track length) is not sampled. By net, each net's anchors in order of x (a zone looks
+/// at the slice under its box).
+pub(crate) fn anchors(b: &Board) -> BTreeMap<String, Vec<Anchor>> {
     let zoned: std::collections::BTreeSet<&str> = b.zones.iter().map(|z| z.net.as_str()).collect();
-    let mut out = Vec::new();
+    let mut out: BTreeMap<String, Vec<Anchor>> = BTreeMap::new();
     for f in &b.footprints {
         let Some(fp) = footprint::get(&f.footprint) else {
             continue;
@@ -323,9 +373,8 @@ pub(crate) fn anchors(b: &Board) -> Vec<Anchor> {
                 .filter(|n| zoned.contains(n.as_str()))
             {
                 let at = footprint::local_to_sheet(p.at, f.at, f.angle);
-                out.push(Anchor {
+                out.entry(net.clone()).or_default().push(Anchor {
                     layers: Layers::of_pad(p),
-                    net: net.clone(),
                     at,
                     radius: 0.0,
                 });
@@ -333,19 +382,18 @@ pub(crate) fn anchors(b: &Board) -> Vec<Anchor> {
         }
     }
     for v in b.vias.iter().filter(|v| zoned.contains(v.net.as_str())) {
-        out.push(Anchor {
+        out.entry(v.net.clone()).or_default().push(Anchor {
             layers: Layers::BOTH,
-            net: v.net.clone(),
             at: v.at,
             radius: 0.0,
         });
     }
     for t in b.tracks.iter().filter(|t| zoned.contains(t.net.as_str())) {
         let pts = t.path.polyline(0.2);
+        let of_net = out.entry(t.net.clone()).or_default();
         let mut push = |q: DVec2| {
-            out.push(Anchor {
+            of_net.push(Anchor {
                 layers: Layers::of(t.layer),
-                net: t.net.clone(),
                 at: q,
                 radius: t.width / 2.0,
             })
@@ -360,12 +408,27 @@ pub(crate) fn anchors(b: &Board) -> Vec<Anchor> {
             push(q);
         }
     }
+    for v in out.values_mut() {
+        v.sort_by(|a, b| a.at.x.total_cmp(&b.at.x));
+    }
     out
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geom::convex_hull;
+
+    fn rounded_hull(core: &[DVec2], r: f64, max_error: f64) -> Vec<DVec2> {
+        minkowski(&convex_hull(core.to_vec()), &disc(r, max_error))
+    }
+
+    fn grown_hull(core: &[DVec2], r: f64, e: f64, grow: f64, sagitta: f64) -> Vec<DVec2> {
+        minkowski(
+            &convex_hull(core.to_vec()),
+            &grown_disc(r, e, grow, sagitta),
+        )
+    }
 
     /// Every edge of the circumscribed polygon stays outside the circle, and no corner is
     /// farther than the allowed error.
@@ -416,6 +479,49 @@ mod tests {
                 (d.perp_dot(*p - a) - g).abs() < 1e-9
             });
             assert!(on, "knockout corner {p} is not on a moved edge");
+        }
+    }
+
+    /// The edge merge gives the hull of all pairwise sums.
+    #[test]
+    fn the_minkowski_sum_is_the_hull_of_the_sums() {
+        let disc: Vec<DVec2> = (0..12)
+            .map(|k| DVec2::from_angle(TAU * (k as f64 + 0.5) / 12.0) * 0.3)
+            .collect();
+        let cores: [&[DVec2]; 4] = [
+            &[DVec2::new(1.0, 2.0)],
+            &[DVec2::new(0.0, 0.0), DVec2::new(1.3, 0.4)],
+            &[DVec2::new(0.0, 0.0), DVec2::new(0.0, 1.0)],
+            &[
+                DVec2::new(0.0, 0.0),
+                DVec2::new(2.0, 0.0),
+                DVec2::new(2.0, 1.0),
+                DVec2::new(0.0, 1.0),
+            ],
+        ];
+        for core in cores {
+            let ours = minkowski(&convex_hull(core.to_vec()), &disc);
+            let all: Vec<DVec2> = (core.iter())
+                .flat_map(|&c| disc.iter().map(move |&d| c + d))
+                .collect();
+            let hull = convex_hull(all);
+            // the same polygon: the same area, every hull point on our boundary (the hull may
+            // keep points in the middle of an edge, which the merge does not make)
+            let (sa, sh) = (
+                crate::geom::signed_area(&ours),
+                crate::geom::signed_area(&hull),
+            );
+            assert!(
+                sa > 0.0 && (sa - sh).abs() < 1e-12,
+                "{core:?}: {sa} vs {sh}"
+            );
+            for p in &hull {
+                let on = (0..ours.len()).any(|i| {
+                    let (a, b) = (ours[i], ours[(i + 1) % ours.len()]);
+                    crate::geom::segment_distance(*p, *p, a, b) < 1e-12
+                });
+                assert!(on, "{core:?}: {p} is not on the sum's boundary");
+            }
         }
     }
 

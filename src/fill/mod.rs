@@ -14,7 +14,7 @@
 //!    The erosion is folded into steps 1 and 2 instead of being an offset of their result:
 //!    eroding `outline ∩ board − ∪ knockouts` by `h` is `erode(outline) ∩ erode(board) −
 //!    ∪ (knockout ⊕ disc h)`, exactly, and each knockout grown by `h` is again a convex
-//!    polygon ([`knockout::grown_hull`]) whose edges, moved back by `h`, are the knockout's:
+//!    polygon ([`knockout::grown_disc`]) whose edges, moved back by `h`, are the knockout's:
 //!    the opening gives every lone clearance hole back vertex for vertex, as KiCad's does;
 //! 4. islands holding no pad, via or track of the zone's net removed (KiCad's default
 //!    "remove islands: always");
@@ -59,13 +59,20 @@ const COLLINEAR_TOLERANCE_NM: i64 = 2;
 /// Largest inward error of the edge-clearance erosion's arcs (mm).
 const EDGE_JOIN_SAGITTA: f64 = 0.0005;
 
-/// Largest error of the `min_thickness` erosion (mm): how far beyond the exact erosion the
-/// grown knockouts' corners and the outline's round joins may reach; see step 3. The opening
-/// erodes up to this much further than KiCad's, so a neck up to `2 ×` this wider than the
-/// minimum, which KiCad keeps, may be cut here: at 2.5 µm such a neck beside a hinge's gnd
-/// stub left that stub unconnected (sqtorus-048 at `--max-board 100x100`, patch 9; still at
-/// 1 µm).
+/// Largest error of the `min_thickness` erosion along the zone outline (mm): how far beyond
+/// the exact erosion the outline's round joins may reach; see step 3. The opening erodes up
+/// to this much further than KiCad's, so a neck up to `2 ×` this wider than the minimum,
+/// which KiCad keeps, may be cut here: at 2.5 µm along every edge such a neck beside a
+/// hinge's gnd stub left that stub unconnected (sqtorus-048 at `--max-board 100x100`,
+/// patch 9; still at 1 µm).
 const OPENING_SAGITTA: f64 = 0.0005;
+
+/// Largest error of the grown clearances ([`knockout::grown_disc`], mm): how far their corners
+/// may stand beyond the exact erosion. Unlike [`OPENING_SAGITTA`] this is at corners only (their
+/// edges are exact), so it cuts a neck only where two corners face each other across it; at
+/// 1.2 µm every pad and via clearance takes its own number of sides, half the vertices of
+/// 0.5 µm (dome-081 small: fill 1.9 → 1.6 s), and sqtorus-048's patch 9 keeps its stub.
+const GROWN_SAGITTA: f64 = 0.0012;
 
 /// How much smaller than the dilation the opening's arcs at the pour's convex corners are
 /// (mm): half of `max_error` at the default rules, what our clearance polygons stand inside
@@ -87,7 +94,7 @@ struct Knockout {
     layers: Layers,
     net: String,
     ring: Ring,
-    /// `ring` grown by the opening's erosion ([`knockout::grown_hull`]); `ring` itself when
+    /// `ring` grown by the opening's erosion ([`knockout::grown_disc`]); `ring` itself when
     /// the rules ask for no minimum width.
     grown: Ring,
     /// The box of `grown`.
@@ -97,6 +104,10 @@ struct Knockout {
 /// Everything the zones are cut against, built once per board.
 struct Obstacles {
     knockouts: Vec<Knockout>,
+    /// Indices of `knockouts` by the left side of their boxes, and the widest box: a zone
+    /// looks only at the slice that can reach its box.
+    by_x: Vec<usize>,
+    widest: f64,
     /// The board (Edge.Cuts contours, even–odd) eroded by the copper-to-edge clearance and
     /// the opening's erosion: one erosion of the whole board instead of a grown band per edge
     /// segment in every zone.
@@ -133,17 +144,33 @@ impl Obstacles {
         // 0.01 mm past KiCad's: 6.6e-3 mm² of the example's fill.)
         let sag = rules.max_error / 2.0;
         let inset = opening_inset(rules);
-        let knockouts: Vec<Knockout> = knockout::copper_pieces(b, sag)
+        let pieces = knockout::copper_pieces(b, sag);
+        // the two polygons each clearance radius grows a core by, made once per radius (a
+        // board has a handful of radii and tens of thousands of pieces)
+        let grow = GROWN_SAGITTA.min(inset / 2.0);
+        let discs: BTreeMap<u64, (Vec<DVec2>, Vec<DVec2>)> = (pieces.iter())
+            .map(|p| (p.radius + rules.clearance + EXTRA_CLEARANCE).to_bits())
+            .collect::<std::collections::BTreeSet<u64>>()
+            .into_iter()
+            .map(|bits| {
+                let r = f64::from_bits(bits);
+                let disc = knockout::disc(r, sag);
+                let grown = if inset > 0.0 {
+                    knockout::grown_disc(r, sag, inset, grow)
+                } else {
+                    disc.clone()
+                };
+                (bits, (disc, grown))
+            })
+            .collect();
+        let knockouts: Vec<Knockout> = pieces
             .into_par_iter()
             .map(|p| {
                 let r = p.radius + rules.clearance + EXTRA_CLEARANCE;
-                let ring = rounded_ring(&p.core, r, sag);
-                let grown = if inset > 0.0 {
-                    let s = OPENING_SAGITTA.min(inset / 2.0);
-                    ring_of(&knockout::grown_hull(&p.core, r, sag, inset, s))
-                } else {
-                    ring.clone()
-                };
+                let (disc, grown_disc) = &discs[&r.to_bits()];
+                let core = crate::geom::convex_hull(p.core);
+                let ring = ring_of(&knockout::minkowski(&core, disc));
+                let grown = ring_of(&knockout::minkowski(&core, grown_disc));
                 Knockout {
                     layers: p.layers,
                     net: p.net,
@@ -171,14 +198,18 @@ impl Obstacles {
                 (s, bb)
             })
             .collect();
-        let mut anchors: BTreeMap<String, Vec<knockout::Anchor>> = BTreeMap::new();
-        for a in knockout::anchors(b) {
-            anchors.entry(a.net.clone()).or_default().push(a);
-        }
-        for v in anchors.values_mut() {
-            v.sort_by(|a, b| a.at.x.total_cmp(&b.at.x));
-        }
+        let anchors = knockout::anchors(b);
+        let mut by_x: Vec<usize> = (0..knockouts.len()).collect();
+        by_x.sort_by(|&i, &j| {
+            let (a, b) = (&knockouts[i].bbox, &knockouts[j].bbox);
+            a.min.x.total_cmp(&b.min.x).then(i.cmp(&j))
+        });
+        let widest = (knockouts.iter())
+            .map(|k| k.bbox.max.x - k.bbox.min.x)
+            .fold(0.0, f64::max);
         Obstacles {
+            by_x,
+            widest,
             knockouts,
             board,
             anchor_reach: anchors
@@ -248,7 +279,10 @@ impl KnockoutGrid {
             return false;
         };
         ks.iter().any(|&i| {
-            let r = &near[i].ring;
+            let (r, bb) = (&near[i].ring, &near[i].bbox);
+            if p.cmplt(bb.min).any() || p.cmpgt(bb.max).any() {
+                return false;
+            }
             (0..r.len()).all(|j| {
                 let (a, b) = (r[j], r[(j + 1) % r.len()]);
                 let (a, b) = (DVec2::new(a[0], a[1]), DVec2::new(b[0], b[1]));
@@ -259,16 +293,17 @@ impl KnockoutGrid {
     }
 }
 
-/// Whether the ring lies wholly outside one edge of the convex counter-clockwise `hull`
-/// (then it cannot touch anything inside the hull).
-fn beyond_an_edge(r: &Ring, hull: &[DVec2]) -> bool {
+/// Whether the points lie wholly outside one edge of the convex counter-clockwise `hull`,
+/// farther than `margin` (then copper within `margin` of them touches nothing inside it).
+fn beyond_an_edge(r: &[[f64; 2]], hull: &[DVec2], margin: f64) -> bool {
     let n = hull.len();
     n >= 3
         && (0..n).any(|i| {
             let (a, b) = (hull[i], hull[(i + 1) % n]);
             let e = b - a;
+            let m = margin * e.length();
             r.iter()
-                .all(|p| e.perp_dot(DVec2::new(p[0], p[1]) - a) < 0.0)
+                .all(|p| e.perp_dot(DVec2::new(p[0], p[1]) - a) < -m)
         })
 }
 
@@ -290,10 +325,6 @@ fn clip_to_box(r: &Ring, w: &Aabb) -> Ring {
         pts = crate::geom::clip_convex(&pts, |p| n.dot(p) + c);
     }
     ring_of(&pts)
-}
-
-fn rounded_ring(core: &[DVec2], r: f64, max_error: f64) -> Ring {
-    ring_of(&knockout::rounded_hull(core, r, max_error))
 }
 
 /// Fills every zone of `b` (see the module doc); index for index with `b.zones`.
@@ -341,9 +372,15 @@ fn fill_zone(z: &Zone, obs: &Obstacles, rules: &DesignRules) -> ZoneFill {
     }
     // 2. clearances, grown by the opening's erosion
     let hull = crate::geom::convex_hull(z.outline.clone());
-    let near: Vec<&Knockout> = (obs.knockouts.iter())
-        .filter(|k| k.layers.has(z.layer) && k.net != z.net && k.bbox.near(&zb, 0.0))
-        .filter(|k| !beyond_an_edge(&k.grown, &hull))
+    // the knockouts whose box starts within reach of the zone's, back in board order
+    let lo = (obs.by_x).partition_point(|&i| obs.knockouts[i].bbox.min.x < zb.min.x - obs.widest);
+    let hi = (obs.by_x).partition_point(|&i| obs.knockouts[i].bbox.min.x <= zb.max.x);
+    let mut under: Vec<usize> = obs.by_x[lo..hi].to_vec();
+    under.sort_unstable();
+    let near: Vec<&Knockout> = (under.into_iter())
+        .map(|i| &obs.knockouts[i])
+        .filter(|k| k.bbox.near(&zb, 0.0) && k.layers.has(z.layer) && k.net != z.net)
+        .filter(|k| !beyond_an_edge(&k.grown, &hull, 0.0))
         .collect();
     let grown: Vec<Ring> = near.iter().map(|k| k.grown.clone()).collect();
     let eroded = on_board.overlay(&grown, OverlayRule::Difference, FillRule::NonZero);
@@ -379,6 +416,9 @@ fn fill_zone(z: &Zone, obs: &Obstacles, rules: &DesignRules) -> ZoneFill {
                 a.radius,
             )
         })
+        // beyond the zone's hull by more than its copper: it holds nothing here (the anchors
+        // of the neighbouring faces under the box would each cost two point tests per shape)
+        .filter(|a| !beyond_an_edge(&[[a.at.x, a.at.y]], &hull, a.radius))
         .collect();
     // an anchor outside a shape's box (grown by its copper) cannot hold it: the box test
     // first spares the point tests of a face's pour against the anchors of its neighbours
