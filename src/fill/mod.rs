@@ -383,7 +383,16 @@ fn fill_zone(z: &Zone, obs: &Obstacles, rules: &DesignRules) -> ZoneFill {
         .filter(|k| !beyond_an_edge(&k.grown, &hull, 0.0))
         .collect();
     let grown: Vec<Ring> = near.iter().map(|k| k.grown.clone()).collect();
-    let eroded = on_board.overlay(&grown, OverlayRule::Difference, FillRule::NonZero);
+    // i_overlay's fragment solver finds the crossings of thousands of overlapping convex
+    // polygons faster than the tree it picks by default (dome-081 small: fill 0.94 -> 0.85 s,
+    // the same boards)
+    let eroded = i_overlay::float::overlay::FloatOverlay::with_subj_and_clip_custom(
+        &on_board,
+        &grown,
+        Default::default(),
+        i_overlay::core::solver::Solver::FRAG,
+    )
+    .overlay(OverlayRule::Difference, FillRule::NonZero);
     // 3. minimum width: the dilation back rounds its arcs as coarsely as KiCad does
     // (`max_error`): inscribed chords only ever take copper away, and at an acute tip of a
     // pour the opening's tip moves by (radius error) / sin(half the tip angle), so fine arcs
