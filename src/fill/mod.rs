@@ -74,8 +74,8 @@ const OPENING_SAGITTA: f64 = 0.0005;
 /// 0.5 µm (dome-081 small: fill 1.9 → 1.6 s), and sqtorus-048's patch 9 keeps its stub.
 const GROWN_SAGITTA: f64 = 0.0012;
 
-/// How much smaller than the dilation the opening's arcs at the pour's convex corners are
-/// (mm): half of `max_error` at the default rules, what our clearance polygons stand inside
+/// How much smaller than the dilation the opening's arcs at the pour's convex corners are:
+/// half of `max_error` (2.5 µm at the default rules), what our clearance polygons stand inside
 /// KiCad's at most.
 ///
 /// Why: KiCad's clearance polygons stand up to `max_error` outside the true shape (each
@@ -84,7 +84,9 @@ const GROWN_SAGITTA: f64 = 0.0012;
 /// sin(half the tip angle): up to 0.0114 mm at some LEDs of the example, past the 0.01 mm
 /// the fill test allows. Pulling our arcs in takes such tips back by as much; elsewhere it
 /// takes a sliver of µm off a rounded corner. Only ever less copper.
-const CORNER_PULL: f64 = 0.0025;
+fn corner_pull(rules: &DesignRules, inset: f64) -> f64 {
+    (rules.max_error / 2.0).min(inset / 4.0)
+}
 
 type Ring = Vec<[f64; 2]>;
 type Shapes = Vec<Vec<Ring>>;
@@ -399,7 +401,7 @@ fn fill_zone(z: &Zone, obs: &Obstacles, rules: &DesignRules) -> ZoneFill {
     // here left tips up to 0.05 mm past KiCad's on the example board.
     let thick = if inset > 0.0 && !eroded.is_empty() {
         let back = 2.0 * (1.0 - rules.max_error.min(inset / 2.0) / inset).acos_det();
-        opening::dilate(&eroded, inset, back, CORNER_PULL.min(inset / 4.0))
+        opening::dilate(&eroded, inset, back, corner_pull(rules, inset))
     } else {
         eroded
     };
