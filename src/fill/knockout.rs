@@ -7,8 +7,8 @@
 //! closer than the rule. Corners sit at most `max_error` beyond the true outline instead.
 //!
 //! Every item is a convex core (pad corners, a segment's two ends, a via's centre) plus a
-//! disc, so its grown shape is the Minkowski sum of the core with a circumscribed regular
-//! polygon: the convex hull of all pairwise sums.
+//! disc, so its grown shape is the Minkowski sum of the core's hull with a circumscribed
+//! regular polygon ([`disc`], [`minkowski`]: the two polygons' edges merged by direction).
 
 use crate::fmath::Det as _;
 use std::collections::BTreeMap;
@@ -117,8 +117,8 @@ pub(crate) fn minkowski(a: &[DVec2], b: &[DVec2]) -> Vec<DVec2> {
 /// corner for corner: a lone knockout comes out of the opening with the vertices it went in
 /// with.
 pub(crate) fn grown_disc(r: f64, max_error: f64, grow: f64, sagitta: f64) -> Vec<DVec2> {
-    let n = circle_sides(r, max_error);
-    let rr = r / (PI / n as f64).cos_det();
+    let coarse = disc(r, max_error);
+    let n = coarse.len();
     let mut k = 1;
     while grow * (1.0 / (PI / (n * k) as f64).cos_det() - 1.0) > sagitta {
         k += 1;
@@ -127,11 +127,7 @@ pub(crate) fn grown_disc(r: f64, max_error: f64, grow: f64, sagitta: f64) -> Vec
     let gr = grow / (PI / m as f64).cos_det();
     // corner j of the fine polygon plus the corner of the coarse one extreme in its direction
     (0..m)
-        .map(|j| {
-            let fine = DVec2::from_angle(TAU * (j as f64 + 0.5) / m as f64) * gr;
-            let coarse = DVec2::from_angle(TAU * ((j / k) as f64 + 0.5) / n as f64) * rr;
-            fine + coarse
-        })
+        .map(|j| DVec2::from_angle(TAU * (j as f64 + 0.5) / m as f64) * gr + coarse[j / k])
         .collect()
 }
 

@@ -229,16 +229,19 @@ impl Obstacles {
 /// nm rounding of coordinates on a shared boundary, far below any clearance.
 const INTRUSION: f64 = 1e-4;
 
-/// The shapes of `thick` that intrude into a knockout (convex rings), clipped by `cut`
-/// again; the rest unchanged, in order.
-fn reclip_intruders(thick: Shapes, near: &[&Knockout], cut: &[Ring]) -> Shapes {
+/// The shapes of `thick` that intrude into a knockout of `near` (convex rings), clipped by
+/// those knockouts again; the rest unchanged, in order.
+fn reclip_intruders(thick: Shapes, near: &[&Knockout]) -> Shapes {
     let grid = KnockoutGrid::new(near);
     let mut out = Vec::with_capacity(thick.len());
+    // the clip, made only for a zone that needs it (almost none does)
+    let mut cut: Option<Vec<Ring>> = None;
     for s in thick {
         let intrudes = (s.iter().flatten()).any(|p| grid.intrudes(near, DVec2::new(p[0], p[1])));
         if intrudes {
+            let cut = cut.get_or_insert_with(|| near.iter().map(|k| k.ring.clone()).collect());
             let one: Shapes = vec![s];
-            out.extend(one.overlay(&cut.to_vec(), OverlayRule::Difference, FillRule::NonZero));
+            out.extend(one.overlay(&*cut, OverlayRule::Difference, FillRule::NonZero));
         } else {
             out.push(s);
         }
@@ -405,12 +408,11 @@ fn fill_zone(z: &Zone, obs: &Obstacles, rules: &DesignRules) -> ZoneFill {
     } else {
         eroded
     };
-    let cut: Vec<Ring> = near.iter().map(|k| k.ring.clone()).collect();
     // 3b. The dilation is not exact: on rare inputs (seen at clearances of 0.223–0.25 mm,
     // when the erosion was an offset) it grew the pour up to half the minimum width into a
     // knockout. A shape with a vertex inside a knockout is clipped by the knockouts once
     // more; the others are kept as they are.
-    let thick = reclip_intruders(thick, &near, &cut);
+    let thick = reclip_intruders(thick, &near);
     // 4. islands
     let of_net: &[knockout::Anchor] = obs.anchors.get(&z.net).map_or(&[], |v| v);
     let lo = of_net.partition_point(|a| a.at.x < zb.min.x - obs.anchor_reach);
