@@ -15,6 +15,26 @@ const BED_MARGIN: f64 = 1.0;
 
 /// Checks every part of `rep`'s `section` (`support` or `diffuser`) against the volume
 /// `w x d x h`, as its STL holds it; returns the parts' summed volume before their holes.
+/// The shipped example's command line with its support cut for a printer of `volume`,
+/// writing `ico.kicad_pcb` and `ico-support.stl` (and its parts) into `dir`.
+fn example_cut_for(dir: &Path, volume: &str) -> Vec<String> {
+    let mesh = root().join("examples/icosahedron-35mm.off");
+    let path = |p: &Path| p.to_str().unwrap().to_string();
+    vec![
+        path(&mesh),
+        "-o".into(),
+        path(&dir.join("ico.kicad_pcb")),
+        "--support".into(),
+        path(&dir.join("ico-support.stl")),
+        "--max-print".into(),
+        volume.into(),
+    ]
+}
+
+fn as_strs(v: &[String]) -> Vec<&str> {
+    v.iter().map(String::as_str).collect()
+}
+
 fn check_parts(parts: &[Value], dir: &Path, [w, d, h]: [f64; 3]) -> f64 {
     let mut sum = 0.0;
     for p in parts {
@@ -180,20 +200,8 @@ fn the_example_cut_small_gets_pinned_numbered_joints_and_its_hollow_too() {
 #[test]
 fn a_face_larger_than_the_printer_exits_5_naming_it_and_writes_nothing() {
     let dir = scratch("print-too-big");
-    let board = dir.join("ico.kicad_pcb");
-    let sup = dir.join("ico-support.stl");
-    let out = run(&[
-        root()
-            .join("examples/icosahedron-35mm.off")
-            .to_str()
-            .unwrap(),
-        "-o",
-        board.to_str().unwrap(),
-        "--support",
-        sup.to_str().unwrap(),
-        "--max-print",
-        "25x25x25",
-    ]);
+    let (board, sup) = (dir.join("ico.kicad_pcb"), dir.join("ico-support.stl"));
+    let out = run(&as_strs(&example_cut_for(&dir, "25x25x25")));
     assert_eq!(out.status.code(), Some(5));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
@@ -288,23 +296,7 @@ fn bad_print_volumes_are_usage_errors() {
 #[test]
 fn the_summary_says_how_many_parts_and_joints() {
     let dir = scratch("print-summary");
-    let board = dir.join("ico.kicad_pcb");
-    let sup = dir.join("ico-support.stl");
-    let out = common::run_ok(
-        &[
-            root()
-                .join("examples/icosahedron-35mm.off")
-                .to_str()
-                .unwrap(),
-            "-o",
-            board.to_str().unwrap(),
-            "--support",
-            sup.to_str().unwrap(),
-            "--max-print",
-            "40x40x40",
-        ],
-        "summary",
-    );
+    let out = common::run_ok(&as_strs(&example_cut_for(&dir, "40x40x40")), "summary");
     let text =
         String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
     let line = (text.lines())
