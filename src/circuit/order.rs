@@ -9,6 +9,8 @@
 use crate::fmath::Det as _;
 use glam::DVec2;
 
+mod incremental;
+
 use crate::geom::{point_segment_distance, segment_distance, segments_intersect};
 use crate::rules::DesignRules;
 
@@ -109,17 +111,26 @@ fn corners_between(a: DVec2, b: DVec2, t: &[DVec2; 3], inset: f64) -> Vec<DVec2>
 
 /// A piece of B.Cu copper (centre, radius); a module's data vias remember their module.
 #[derive(Clone, Copy, Debug)]
-struct Copper {
-    at: DVec2,
-    r: f64,
+pub(super) struct Copper {
+    pub at: DVec2,
+    pub r: f64,
     din_of: Option<Item>,
     dout_of: Option<Item>,
 }
 
 impl Copper {
+    fn plain(at: DVec2, r: f64) -> Copper {
+        Copper {
+            at,
+            r,
+            din_of: None,
+            dout_of: None,
+        }
+    }
+
     /// Whether the link from `a` to `b` must keep clear of this copper: everything except
     /// the dout via it starts on and the din via it ends on.
-    fn foreign_to(&self, a: Item, b: Item) -> bool {
+    pub(super) fn foreign_to(&self, a: Item, b: Item) -> bool {
         self.dout_of != Some(a) && self.din_of != Some(b)
     }
 }
@@ -162,77 +173,94 @@ impl OrderProblem<'_> {
     pub(crate) fn links(&self, tour: &[Item]) -> Vec<Link> {
         let n = tour.len();
         (0..n)
-            .map(|k| {
-                let a = tour[k];
-                let b = tour[(k + 1) % n];
-                let mut l = Vec::with_capacity(4);
-                if let Item::Term(t) = a
-                    && let Some(e) = self.terms[t].exit_stub
-                {
-                    l.push(e);
-                }
-                l.push(self.geom(a).1);
-                if let (Item::Term(ta), Item::Term(tb), Some(face)) = (a, b, &self.face)
-                    && self.terms[ta].boundary
-                    && self.terms[tb].boundary
-                {
-                    l.extend(corners_between(
-                        self.geom(a).1,
-                        self.geom(b).0,
-                        face,
-                        self.rules.detour_inset(),
-                    ));
-                }
-                l.push(self.geom(b).0);
-                if let Item::Term(t) = b
-                    && let Some(e) = self.terms[t].entry_stub
-                {
-                    l.push(e);
-                }
-                l
-            })
+            .map(|k| self.link(tour[k], tour[(k + 1) % n]))
             .collect()
+    }
+
+    /// The link (trace) from item `a`'s exit to item `b`'s entry: through the stubs of a
+    /// terminal, and along the face's boundary between two hinges.
+    pub(super) fn link(&self, a: Item, b: Item) -> Link {
+        let mut l = Vec::with_capacity(4);
+        if let Item::Term(t) = a
+            && let Some(e) = self.terms[t].exit_stub
+        {
+            l.push(e);
+        }
+        l.push(self.geom(a).1);
+        if let (Item::Term(ta), Item::Term(tb), Some(face)) = (a, b, &self.face)
+            && self.terms[ta].boundary
+            && self.terms[tb].boundary
+        {
+            l.extend(corners_between(
+                self.geom(a).1,
+                self.geom(b).0,
+                face,
+                self.rules.detour_inset(),
+            ));
+        }
+        l.push(self.geom(b).0);
+        if let Item::Term(t) = b
+            && let Some(e) = self.terms[t].entry_stub
+        {
+            l.push(e);
+        }
+        l
     }
 
     /// All B.Cu copper the data links meet: the obstacles, then each module's vias (dout,
     /// din, gnd) in tour order — the order the detour pass meets them in.
     fn copper(&self, tour: &[Item]) -> Vec<Copper> {
-        let r = self.via_radius;
-        let plain = |at: DVec2, r: f64| Copper {
-            at,
-            r,
-            din_of: None,
-            dout_of: None,
-        };
-        let mut out: Vec<Copper> = self.obstacles.iter().map(|&(at, r)| plain(at, r)).collect();
+        let mut out = self.fixed_copper();
+        for &it in tour {
+            out.extend(self.module_copper(it));
+        }
+        out
+    }
+
+    /// The copper no move changes: the obstacles and the connector's data pads.
+    pub(super) fn fixed_copper(&self) -> Vec<Copper> {
+        let mut out: Vec<Copper> = self
+            .obstacles
+            .iter()
+            .map(|&(at, r)| Copper::plain(at, r))
+            .collect();
         // a connector's DOUT pad is the link arriving at it's own, its DIN pad the leaving one's
         for (t, g) in self.terms.iter().enumerate() {
             if let (Some(pr), Some(dout), Some(din)) = (g.pad_r, g.entry_stub, g.exit_stub) {
                 out.push(Copper {
                     din_of: Some(Item::Term(t)),
-                    ..plain(dout, pr)
+                    ..Copper::plain(dout, pr)
                 });
                 out.push(Copper {
                     dout_of: Some(Item::Term(t)),
-                    ..plain(din, pr)
+                    ..Copper::plain(din, pr)
                 });
-            }
-        }
-        for &it in tour {
-            if let Item::Mod(m, f) = it {
-                let g = self.placed(m, f);
-                out.push(Copper {
-                    dout_of: Some(it),
-                    ..plain(g.dout, r)
-                });
-                out.push(Copper {
-                    din_of: Some(it),
-                    ..plain(g.din, r)
-                });
-                out.extend(g.gnd.map(|gv| plain(gv, r)));
             }
         }
         out
+    }
+
+    /// A module's vias as it sits (dout, din, then gnd); nothing for a terminal.
+    pub(super) fn module_copper(&self, it: Item) -> impl Iterator<Item = Copper> {
+        let r = self.via_radius;
+        let pieces = match it {
+            Item::Mod(m, f) => {
+                let g = self.placed(m, f);
+                [
+                    Some(Copper {
+                        dout_of: Some(it),
+                        ..Copper::plain(g.dout, r)
+                    }),
+                    Some(Copper {
+                        din_of: Some(it),
+                        ..Copper::plain(g.din, r)
+                    }),
+                    g.gnd.map(|gv| Copper::plain(gv, r)),
+                ]
+            }
+            Item::Term(_) => [None; 3],
+        };
+        pieces.into_iter().flatten()
     }
 
     pub(crate) fn score(&self, tour: &[Item]) -> Score {
@@ -242,6 +270,33 @@ impl OrderProblem<'_> {
 
     pub(crate) fn score_links(&self, tour: &[Item], links: &[Link]) -> Score {
         self.score_detail(tour, links).0
+    }
+
+    /// The pair term of the score: how many segment pairs of two links cross, and how many
+    /// of the rest pass closer than a trace width plus the clearance. It depends on the two
+    /// links alone (and is symmetric), so the incremental score can add and remove it.
+    pub(super) fn pair_hits(&self, l: &[DVec2], m: &[DVec2]) -> (usize, usize) {
+        let min_tt = self.rules.trace_width + self.rules.clearance;
+        let (mut crossings, mut violations) = (0, 0);
+        for a in l.windows(2) {
+            for b in m.windows(2) {
+                if segments_intersect(a[0], a[1], b[0], b[1]) {
+                    crossings += 1;
+                } else if segment_distance(a[0], a[1], b[0], b[1]) < min_tt - 1e-9 {
+                    violations += 1;
+                }
+            }
+        }
+        (crossings, violations)
+    }
+
+    /// The copper term of the score for one piece: how many segments of `link` pass closer
+    /// to copper of radius `r` at `at` than half a trace plus the clearance.
+    pub(super) fn copper_hits(&self, link: &[DVec2], at: DVec2, r: f64) -> usize {
+        let need = r + self.rules.trace_width / 2.0 + self.rules.clearance - 1e-9;
+        link.windows(2)
+            .filter(|w| point_segment_distance(at, w[0], w[1]) < need)
+            .count()
     }
 
     /// The score and, per link, whether it crosses or comes too close to anything.
@@ -267,27 +322,20 @@ impl OrderProblem<'_> {
                 if !boxes[i].near(&boxes[j], min_tt) {
                     continue;
                 }
-                for a in links[i].windows(2) {
-                    for b in links[j].windows(2) {
-                        if segments_intersect(a[0], a[1], b[0], b[1]) {
-                            s.crossings += 1;
-                            bad[i] = true;
-                            bad[j] = true;
-                        } else if segment_distance(a[0], a[1], b[0], b[1]) < min_tt - 1e-9 {
-                            s.violations += 1;
-                            bad[i] = true;
-                            bad[j] = true;
-                        }
-                    }
+                let (c, v) = self.pair_hits(&links[i], &links[j]);
+                s.crossings += c;
+                s.violations += v;
+                if c + v > 0 {
+                    bad[i] = true;
+                    bad[j] = true;
                 }
             }
         }
         // every via / obstacle against every link, pruned by the link's box. The copper is
-        // sorted by x once, so each link looks only at the slice within its box's x range:
-        // a face of n modules has some 3n pieces and n links, and the repair phase scores a
-        // tour O(n²) times, so the scan of all of it made sqtorus-048's long faces (some 50
-        // modules each) cost ten times the dome's per LED (issue 19). The pieces tested are
-        // those the box test keeps, so the score is unchanged.
+        // sorted by x once, so each link looks only at the slice within its box's x range
+        // (a face of n modules has some 3n pieces and n links). The repair phase's moves
+        // are scored by `incremental` from the same terms; this scores whole tours. The
+        // pieces tested are those the box test keeps, so the score is unchanged.
         let n = tour.len();
         let mut copper = self.copper(tour);
         copper.sort_unstable_by(|p, q| p.at.x.total_cmp(&q.at.x));
@@ -304,14 +352,9 @@ impl OrderProblem<'_> {
                 if p.y < bb.min.y - reach || p.y > bb.max.y + reach {
                     continue;
                 }
-                for w in links[k].windows(2) {
-                    if point_segment_distance(p, w[0], w[1])
-                        < c.r + half + self.rules.clearance - 1e-9
-                    {
-                        s.violations += 1;
-                        bad[k] = true;
-                    }
-                }
+                let v = self.copper_hits(&links[k], p, c.r);
+                s.violations += v;
+                bad[k] |= v > 0;
             }
         }
         (s, bad)
@@ -440,6 +483,8 @@ pub(crate) fn order_tour(p: &OrderProblem) -> (Vec<Item>, Score) {
             return (tour, s);
         }
     }
+    // one evaluator for all rounds: its links depend on the problem alone
+    let mut eval = incremental::Incremental::new(p, &tour);
     for _ in 0..30 {
         if s.crossings + s.violations == 0 {
             break;
@@ -449,7 +494,8 @@ pub(crate) fn order_tour(p: &OrderProblem) -> (Vec<Item>, Score) {
         let n = tour.len();
         let focus: Vec<bool> = (0..n).map(|k| bad[k] || bad[(k + n - 1) % n]).collect();
         let before = s;
-        local_search(&mut tour, &|t: &[Item]| p.score(t), &focus, 1, Some(p));
+        eval.accept(&tour);
+        local_search(&mut tour, &mut eval, &focus, 1, Some(p));
         s = p.score(&tour);
         if !better(&s, &before) {
             break;
@@ -458,7 +504,6 @@ pub(crate) fn order_tour(p: &OrderProblem) -> (Vec<Item>, Score) {
     (tour, s)
 }
 
-/// First-improvement local search with 2-opt, Or-opt and flips; terminals never move.
 /// Length-only local search with constant-time move evaluation: single flips, Or-opt (move
 /// one module anywhere, either way round) and 2-opt (reverse a run of modules, flipping
 /// each), terminals fixed. O(n²) per pass.
@@ -556,16 +601,21 @@ fn length_search(p: &OrderProblem, tour: &mut Vec<Item>, passes: usize) {
     }
 }
 
-/// `focus[k]`: item k may be moved (flip, Or-opt) or start/end a reversal.
+/// The repair phase's local search: first-improvement flips and 2-opt, best-insertion Or-opt,
+/// on the full (crossings, violations, length) score; terminals never move. `eval` holds the
+/// current tour and scores each candidate from the terms it changes (issue 19: scoring
+/// every candidate in full made faces of n modules cost ~n⁴). `focus[k]`: item k may be
+/// moved (flip, Or-opt) or start/end a reversal.
 fn local_search(
     tour: &mut Vec<Item>,
-    score: &dyn Fn(&[Item]) -> Score,
+    eval: &mut incremental::Incremental,
     focus: &[bool],
     passes: usize,
     geom_of: Option<&OrderProblem>,
 ) {
     let n = tour.len();
-    let mut cur = score(tour);
+    let mut cur = eval.current();
+    let mut run = eval.new_run();
     for _ in 0..passes {
         let mut improved = false;
         // flips
@@ -575,9 +625,8 @@ fn local_search(
             }
             if let Item::Mod(m, f) = tour[i] {
                 tour[i] = Item::Mod(m, !f);
-                let s = score(tour);
-                if better(&s, &cur) {
-                    cur = s;
+                if eval.score_if_better(tour, &cur).is_some() {
+                    cur = eval.accept(tour);
                     improved = true;
                 } else {
                     tour[i] = Item::Mod(m, f);
@@ -589,20 +638,24 @@ fn local_search(
             if matches!(tour[i], Item::Term(_)) {
                 continue;
             }
+            eval.begin_run(&mut run, tour, i);
             for j in i + 1..n {
                 if matches!(tour[j], Item::Term(_)) {
                     break;
                 }
+                eval.extend_run(&mut run, tour);
                 if !(focus[i] || focus[j]) {
                     continue;
                 }
-                reverse(tour, i, j);
-                let s = score(tour);
-                if better(&s, &cur) {
-                    cur = s;
-                    improved = true;
-                } else {
+                if eval.run_score(&run, tour, &cur).is_some() {
                     reverse(tour, i, j);
+                    cur = eval.accept(tour);
+                    improved = true;
+                    // the tour changed: the runs from i start again, up to this one
+                    eval.begin_run(&mut run, tour, i);
+                    for _ in i + 1..=j {
+                        eval.extend_run(&mut run, tour);
+                    }
                 }
             }
         }
@@ -635,17 +688,18 @@ fn local_search(
             for pos in cands {
                 for nf in [f, !f] {
                     tour.insert(pos, Item::Mod(m, nf));
-                    let s = score(tour);
-                    if better(&s, &cur) && best.as_ref().is_none_or(|b| better(&s, &b.0)) {
+                    // better than the best so far is better than the current tour too
+                    let bound = best.as_ref().map_or(cur, |b| b.0);
+                    if let Some(s) = eval.score_if_better(tour, &bound) {
                         best = Some((s, pos, nf));
                     }
                     tour.remove(pos);
                 }
             }
             match best {
-                Some((s, pos, nf)) => {
+                Some((_, pos, nf)) => {
                     tour.insert(pos, Item::Mod(m, nf));
-                    cur = s;
+                    cur = eval.accept(tour);
                     improved = true;
                 }
                 None => tour.insert(i, Item::Mod(m, f)),

@@ -1,0 +1,644 @@
+//! The repair phase's score, kept up to date move by move (issue 19).
+//!
+//! The full score of a tour ([`OrderProblem::score_detail`]) is a sum of terms that each
+//! depend on little: the length of each link; for each pair of links, their segment pairs
+//! that cross or pass too near ([`OrderProblem::pair_hits`]); for each link and each piece
+//! of copper it must clear, its segments that pass too near
+//! ([`OrderProblem::copper_hits`]). A link is fixed by the two items it joins (flip states
+//! included), a module's copper by its flip state. So a move that swaps a few links and
+//! flips a few modules changes only the terms those appear in: a candidate's score is the
+//! current one less the terms of the links it drops, plus the terms of the links it adds
+//! (against the links it keeps and each other, and against all copper), plus the change of
+//! the flipped modules' copper against the kept links.
+//!
+//! Crossings and violations are counts, so that sum is exact. The length is summed afresh,
+//! link by link in tour order — the same additions in the same order as the full score —
+//! so every comparison, and so every tour the repair phase chooses, is the one the full
+//! score gives; a test checks the two agree on every candidate of a search.
+//!
+//! Why: the full score costs O(n²) per candidate and the repair phase tries O(n²)
+//! candidates on a face of n modules. sqtorus-048's long faces carry up to 89 modules
+//! (dome-081's about 26), and its router cost 7.5× the dome's per LED.
+//!
+//! Two more savings keep the verdicts: a candidate whose dropped links and moved copper
+//! alone leave it worse than the bound is turned down before its new links are built (the
+//! new links' terms only add), and links are built once per problem, not per candidate.
+
+mod reversal;
+
+pub(super) use reversal::Run;
+
+use glam::DVec2;
+
+use super::{Copper, Item, Link, OrderProblem, Score};
+use crate::geom::{Aabb, point_segment_distance};
+
+/// No link built yet / a link not in the current tour.
+const NONE: u32 = u32::MAX;
+
+/// A link as the score sees it, built once per (from, to).
+struct CachedLink {
+    pts: Link,
+    bb: Aabb,
+    /// Its segments' lengths, for the candidate's length summed as the full score sums it.
+    seg_len: Vec<f64>,
+    /// Its copper term against the copper no move changes (obstacles, connector pads).
+    fixed_hits: usize,
+    /// The modules whose vias it passes too near, with its copper term against them
+    /// unflipped and flipped (modules with neither left out).
+    mods: Vec<(usize, usize, usize)>,
+}
+
+/// The current tour's links binned by their boxes, to find the ones near a new link.
+#[derive(Default)]
+struct Grid {
+    min: DVec2,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    /// Per cell, the tour positions whose link's box (grown by half the pair margin) meets it.
+    cells: Vec<Vec<u32>>,
+}
+
+impl Grid {
+    fn build(boxes: &[Aabb], grow: f64) -> Grid {
+        let Some(all) = boxes.iter().copied().reduce(Aabb::union) else {
+            return Grid::default();
+        };
+        let ext = all.max - all.min + DVec2::splat(2.0 * grow);
+        let cell = ((ext.x * ext.y) / boxes.len() as f64).sqrt().max(0.5);
+        let min = all.min - DVec2::splat(grow);
+        let nx = ((ext.x / cell) as usize + 1).min(256);
+        let ny = ((ext.y / cell) as usize + 1).min(256);
+        let mut g = Grid {
+            min,
+            cell,
+            nx,
+            ny,
+            cells: vec![Vec::new(); nx * ny],
+        };
+        for (k, bb) in boxes.iter().enumerate() {
+            let (x0, x1, y0, y1) = g.range(bb, grow);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    g.cells[y * nx + x].push(k as u32);
+                }
+            }
+        }
+        g
+    }
+
+    /// The cells a box grown by `grow` meets, clamped to the grid (so never too few).
+    fn range(&self, bb: &Aabb, grow: f64) -> (usize, usize, usize, usize) {
+        let at = |v: f64, lo: f64, n: usize| (((v - lo) / self.cell).max(0.0) as usize).min(n - 1);
+        (
+            at(bb.min.x - grow, self.min.x, self.nx),
+            at(bb.max.x + grow, self.min.x, self.nx),
+            at(bb.min.y - grow, self.min.y, self.ny),
+            at(bb.max.y + grow, self.min.y, self.ny),
+        )
+    }
+}
+
+/// Points binned once each (the modules' centres, which no move shifts), for the ones within
+/// a reach of a box.
+struct PointGrid {
+    min: DVec2,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    cells: Vec<Vec<usize>>,
+}
+
+impl PointGrid {
+    fn build(points: &[DVec2], cell: f64) -> PointGrid {
+        let lo = points
+            .iter()
+            .copied()
+            .reduce(DVec2::min)
+            .unwrap_or(DVec2::ZERO);
+        let hi = points
+            .iter()
+            .copied()
+            .reduce(DVec2::max)
+            .unwrap_or(DVec2::ZERO);
+        let cell = cell.max(0.5);
+        let nx = (((hi.x - lo.x) / cell) as usize + 1).min(256);
+        let ny = (((hi.y - lo.y) / cell) as usize + 1).min(256);
+        let mut g = PointGrid {
+            min: lo,
+            cell,
+            nx,
+            ny,
+            cells: vec![Vec::new(); nx * ny],
+        };
+        for (i, p) in points.iter().enumerate() {
+            let (x, y) = (g.at(p.x, g.min.x, nx), g.at(p.y, g.min.y, ny));
+            g.cells[y * nx + x].push(i);
+        }
+        g
+    }
+
+    fn at(&self, v: f64, lo: f64, n: usize) -> usize {
+        (((v - lo) / self.cell).max(0.0) as usize).min(n - 1)
+    }
+
+    /// Calls `f` for every point within `reach` of `bb` per axis (and some others).
+    fn for_each(&self, bb: &Aabb, reach: f64, mut f: impl FnMut(usize)) {
+        let (x0, x1) = (
+            self.at(bb.min.x - reach, self.min.x, self.nx),
+            self.at(bb.max.x + reach, self.min.x, self.nx),
+        );
+        let (y0, y1) = (
+            self.at(bb.min.y - reach, self.min.y, self.ny),
+            self.at(bb.max.y + reach, self.min.y, self.ny),
+        );
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                self.cells[y * self.nx + x].iter().for_each(|&i| f(i));
+            }
+        }
+    }
+}
+
+/// The score of the current tour, split into its terms, and the means to score a candidate
+/// tour from it.
+pub(super) struct Incremental<'p, 'a> {
+    p: &'p OrderProblem<'a>,
+    /// Trace width plus clearance: links whose boxes are farther apart have no pair term.
+    min_tt: f64,
+    /// Items' dense index range: terminals, then each module unflipped and flipped.
+    n_items: usize,
+    /// Link ids by `from * n_items + to`.
+    ids: Vec<u32>,
+    links: Vec<CachedLink>,
+    /// The fixed copper sorted by x, and how far from a link's box any of it can reach.
+    fixed: Vec<Copper>,
+    fixed_reach: f64,
+    /// Modules binned by centre, and how far from a link's box any of a module's vias can
+    /// reach.
+    mod_grid: PointGrid,
+    mod_reach: f64,
+    /// Per module, how far its vias stand from its centre.
+    spread: Vec<f64>,
+    /// A via's clearance distance, for pruning one via against a link's box.
+    via_reach: f64,
+    /// The current tour: its link ids, each link id's position in it (or NONE), each
+    /// module's flip.
+    cur: Vec<u32>,
+    pos: Vec<u32>,
+    flip: Vec<bool>,
+    /// Per position: the link's pair terms summed over the other links, the nonzero ones
+    /// (other position, crossings, violations), and its copper term.
+    pair: Vec<(usize, usize)>,
+    near: Vec<Vec<(u32, usize, usize)>>,
+    copper: Vec<usize>,
+    /// Per module, the positions whose link has a copper term against it.
+    by_module: Vec<Vec<u32>>,
+    grid: Grid,
+    score: Score,
+    /// Scratch for a candidate: its link ids, which current positions it keeps, the links
+    /// it adds, the modules it flips, per module whether it flips it (all false between
+    /// candidates), and stamps for the grid's look-ups.
+    cand: Vec<u32>,
+    kept: Vec<bool>,
+    added: Vec<u32>,
+    changed: Vec<usize>,
+    nflip: Vec<bool>,
+    stamp: Vec<u32>,
+    stamp_now: u32,
+}
+
+impl<'p, 'a> Incremental<'p, 'a> {
+    /// The evaluator of `tour` (which holds every module once).
+    pub(super) fn new(p: &'p OrderProblem<'a>, tour: &[Item]) -> Self {
+        let half = p.rules.trace_width / 2.0;
+        let mut fixed = p.fixed_copper();
+        fixed.sort_by(|a, b| a.at.x.total_cmp(&b.at.x));
+        let fixed_reach = fixed.iter().map(|c| c.r).fold(0.0, f64::max) + half + p.rules.clearance;
+        let via_reach = p.via_radius + half + p.rules.clearance;
+        let spread: Vec<f64> = (p.mods.iter())
+            .map(|m| {
+                [Some(m.din), Some(m.dout), m.gnd]
+                    .into_iter()
+                    .flatten()
+                    .map(|v| (v - m.centre).length())
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        let mod_reach = spread.iter().copied().fold(0.0, f64::max) + via_reach;
+        let centres: Vec<DVec2> = p.mods.iter().map(|m| m.centre).collect();
+        let mod_grid = PointGrid::build(&centres, mod_reach);
+        let n_items = p.terms.len() + 2 * p.mods.len();
+        let mut e = Incremental {
+            p,
+            min_tt: p.rules.trace_width + p.rules.clearance,
+            n_items,
+            ids: vec![NONE; n_items * n_items],
+            links: Vec::new(),
+            fixed,
+            fixed_reach,
+            mod_grid,
+            mod_reach,
+            spread,
+            via_reach,
+            cur: Vec::new(),
+            pos: Vec::new(),
+            flip: vec![false; p.mods.len()],
+            pair: Vec::new(),
+            near: Vec::new(),
+            copper: Vec::new(),
+            by_module: vec![Vec::new(); p.mods.len()],
+            grid: Grid::default(),
+            score: Score::default(),
+            cand: Vec::new(),
+            kept: Vec::new(),
+            added: Vec::new(),
+            changed: Vec::new(),
+            nflip: vec![false; p.mods.len()],
+            stamp: Vec::new(),
+            stamp_now: 0,
+        };
+        e.accept(tour);
+        e
+    }
+
+    /// A fresh run state for [`Incremental::begin_run`].
+    pub(super) fn new_run(&self) -> Run {
+        Run::new(self.flip.len())
+    }
+
+    /// The current tour's score.
+    pub(super) fn current(&self) -> Score {
+        self.score
+    }
+
+    fn index(&self, it: Item) -> usize {
+        match it {
+            Item::Term(t) => t,
+            Item::Mod(m, f) => self.p.terms.len() + 2 * m + f as usize,
+        }
+    }
+
+    /// The id of the link from `a` to `b`, built on first use.
+    fn link_id(&mut self, a: Item, b: Item) -> u32 {
+        let key = self.index(a) * self.n_items + self.index(b);
+        if self.ids[key] == NONE {
+            let link = self.build_link(a, b);
+            self.ids[key] = self.links.len() as u32;
+            self.pos.push(NONE);
+            self.links.push(link);
+        }
+        self.ids[key]
+    }
+
+    fn build_link(&self, a: Item, b: Item) -> CachedLink {
+        let pts = self.p.link(a, b);
+        let bb = Aabb::of(&pts);
+        let seg_len = pts.windows(2).map(|w| (w[1] - w[0]).length()).collect();
+        let from = (self.fixed).partition_point(|c| c.at.x < bb.min.x - self.fixed_reach);
+        let to = (self.fixed).partition_point(|c| c.at.x <= bb.max.x + self.fixed_reach);
+        let fixed_hits = self.fixed[from..to.max(from)]
+            .iter()
+            .filter(|c| c.foreign_to(a, b) && near_box(c.at, &bb, self.fixed_reach))
+            .map(|c| self.p.copper_hits(&pts, c.at, c.r))
+            .sum();
+        let mut mods = Vec::new();
+        self.mod_grid.for_each(&bb, self.mod_reach, |m| {
+            let c = self.p.mods[m].centre;
+            let reach = self.spread[m] + self.via_reach;
+            if near_box(c, &bb, self.mod_reach)
+                && (pts.windows(2)).any(|w| point_segment_distance(c, w[0], w[1]) < reach)
+            {
+                let hits = |f| self.module_hits(&pts, &bb, (a, b), m, f);
+                let (h0, h1) = (hits(false), hits(true));
+                if h0 + h1 > 0 {
+                    mods.push((m, h0, h1));
+                }
+            }
+        });
+        CachedLink {
+            pts,
+            bb,
+            seg_len,
+            fixed_hits,
+            mods,
+        }
+    }
+
+    /// The pair term of two links, zero without looking when their boxes are apart.
+    fn pair_of(&self, i: u32, j: u32) -> (usize, usize) {
+        let (l, m) = (&self.links[i as usize], &self.links[j as usize]);
+        if !l.bb.near(&m.bb, self.min_tt) {
+            return (0, 0);
+        }
+        self.p.pair_hits(&l.pts, &m.pts)
+    }
+
+    /// The copper term of a link (points, box, ends) against module `m`'s vias with flip
+    /// state `f`.
+    fn module_hits(
+        &self,
+        pts: &[DVec2],
+        bb: &Aabb,
+        ends: (Item, Item),
+        m: usize,
+        f: bool,
+    ) -> usize {
+        self.p
+            .module_copper(Item::Mod(m, f))
+            .filter(|c| c.foreign_to(ends.0, ends.1) && near_box(c.at, bb, self.via_reach))
+            .map(|c| self.p.copper_hits(pts, c.at, c.r))
+            .sum()
+    }
+
+    /// The whole copper term of link `id`, each module flipped as `flipped(m)` says.
+    fn copper_term(&self, id: u32, flipped: impl Fn(usize) -> bool) -> usize {
+        let l = &self.links[id as usize];
+        let mods: usize = (l.mods.iter())
+            .map(|&(m, h0, h1)| if flipped(m) { h1 } else { h0 })
+            .sum();
+        l.fixed_hits + mods
+    }
+
+    /// How a copper term against module `m` (`h0` unflipped, `h1` flipped) changes when the
+    /// module turns from its current flip.
+    fn copper_change(&self, m: usize, h0: usize, h1: usize) -> i64 {
+        let (now, was) = if self.flip[m] { (h0, h1) } else { (h1, h0) };
+        now as i64 - was as i64
+    }
+
+    /// The copper terms of link `id` against module `m` (unflipped, flipped).
+    fn mods_entry(&self, id: u32, m: usize) -> (usize, usize, usize) {
+        *(self.links[id as usize].mods.iter())
+            .find(|e| e.0 == m)
+            .expect("indexed by its modules")
+    }
+
+    /// Calls `f` once for each current position whose link's box may be near `bb`.
+    fn for_near(&mut self, bb: Aabb, mut f: impl FnMut(&Self, usize)) {
+        if self.grid.cells.is_empty() {
+            return;
+        }
+        self.stamp_now = self.stamp_now.wrapping_add(1);
+        if self.stamp_now == 0 {
+            self.stamp.iter_mut().for_each(|s| *s = 0);
+            self.stamp_now = 1;
+        }
+        let (x0, x1, y0, y1) = self.grid.range(&bb, self.min_tt / 2.0);
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                for &k in &self.grid.cells[y * self.grid.nx + x] {
+                    if self.stamp[k as usize] != self.stamp_now {
+                        self.stamp[k as usize] = self.stamp_now;
+                        f(self, k as usize);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The pair terms among the links `ids` (reordered): a sweep along the axis they spread
+    /// most on, so a long reversal's new links are not all tested against each other.
+    fn pairs_among(&self, ids: &mut [u32]) -> (usize, usize) {
+        let bb = |id: u32| &self.links[id as usize].bb;
+        let Some(all) = ids.iter().map(|&id| *bb(id)).reduce(Aabb::union) else {
+            return (0, 0);
+        };
+        let ext = all.max - all.min;
+        let axis = |b: &Aabb| {
+            if ext.x >= ext.y {
+                (b.min.x, b.max.x)
+            } else {
+                (b.min.y, b.max.y)
+            }
+        };
+        ids.sort_unstable_by(|&a, &b| axis(bb(a)).0.total_cmp(&axis(bb(b)).0).then(a.cmp(&b)));
+        let mut sum = (0, 0);
+        for (a, &id) in ids.iter().enumerate() {
+            let reach = axis(bb(id)).1 + self.min_tt;
+            for &other in &ids[a + 1..] {
+                if axis(bb(other)).0 > reach {
+                    break;
+                }
+                let (c, v) = self.pair_of(id, other);
+                sum = (sum.0 + c, sum.1 + v);
+            }
+        }
+        sum
+    }
+
+    /// Fills `self.cand` with the link ids of `tour` and returns its length, summed as the
+    /// full score sums it.
+    fn candidate_links(&mut self, tour: &[Item]) -> f64 {
+        let n = tour.len();
+        let mut cand = std::mem::take(&mut self.cand);
+        cand.clear();
+        let mut length = 0.0;
+        for k in 0..n {
+            let id = self.link_id(tour[k], tour[(k + 1) % n]);
+            for &l in &self.links[id as usize].seg_len {
+                length += l;
+            }
+            cand.push(id);
+        }
+        self.cand = cand;
+        length
+    }
+
+    /// Makes `tour` the current tour and returns its score (every term computed afresh).
+    pub(super) fn accept(&mut self, tour: &[Item]) -> Score {
+        let length = self.candidate_links(tour);
+        for &id in &self.cur {
+            self.pos[id as usize] = NONE;
+        }
+        self.cur.clone_from(&self.cand);
+        for (k, &id) in self.cur.iter().enumerate() {
+            self.pos[id as usize] = k as u32;
+        }
+        for &it in tour {
+            if let Item::Mod(m, f) = it {
+                self.flip[m] = f;
+            }
+        }
+        let n = self.cur.len();
+        let boxes: Vec<Aabb> = self
+            .cur
+            .iter()
+            .map(|&id| self.links[id as usize].bb)
+            .collect();
+        self.grid = Grid::build(&boxes, self.min_tt / 2.0);
+        self.stamp = vec![0; n];
+        self.stamp_now = 0;
+        let mut near: Vec<Vec<(u32, usize, usize)>> = vec![Vec::new(); n];
+        for i in 0..n {
+            let mut found = Vec::new();
+            self.for_near(boxes[i], |e, k| {
+                if k > i {
+                    let (c, v) = e.pair_of(e.cur[i], e.cur[k]);
+                    if c + v > 0 {
+                        found.push((k, c, v));
+                    }
+                }
+            });
+            for (k, c, v) in found {
+                near[i].push((k as u32, c, v));
+                near[k].push((i as u32, c, v));
+            }
+        }
+        self.pair = (near.iter())
+            .map(|l| l.iter().fold((0, 0), |s, &(_, c, v)| (s.0 + c, s.1 + v)))
+            .collect();
+        self.near = near;
+        self.copper = (self.cur.iter())
+            .map(|&id| self.copper_term(id, |m| self.flip[m]))
+            .collect();
+        self.by_module.iter_mut().for_each(Vec::clear);
+        for (k, &id) in self.cur.iter().enumerate() {
+            for &(m, _, _) in &self.links[id as usize].mods {
+                self.by_module[m].push(k as u32);
+            }
+        }
+        let crossings = self.pair.iter().map(|p| p.0).sum::<usize>() / 2;
+        let violations =
+            self.pair.iter().map(|p| p.1).sum::<usize>() / 2 + self.copper.iter().sum::<usize>();
+        self.score = Score {
+            crossings,
+            violations,
+            length,
+        };
+        self.score
+    }
+
+    /// The score of `tour` (a tour of the same items as the current one) if it is better
+    /// than `bound`, else None. Every term of the links the candidate adds only adds, so a
+    /// candidate already worse without them is turned down before they are built.
+    pub(super) fn score_if_better(&mut self, tour: &[Item], bound: &Score) -> Option<Score> {
+        let mut kept = std::mem::take(&mut self.kept);
+        let mut added = std::mem::take(&mut self.added);
+        let mut changed = std::mem::take(&mut self.changed);
+        let mut cand = std::mem::take(&mut self.cand);
+        let s = self.score_with(tour, bound, &mut kept, &mut added, &mut changed, &mut cand);
+        for &m in &changed {
+            self.nflip[m] = false;
+        }
+        self.kept = kept;
+        self.added = added;
+        self.changed = changed;
+        self.cand = cand;
+        s
+    }
+
+    fn score_with(
+        &mut self,
+        tour: &[Item],
+        bound: &Score,
+        kept: &mut Vec<bool>,
+        added: &mut Vec<u32>,
+        changed: &mut Vec<usize>,
+        cand: &mut Vec<u32>,
+    ) -> Option<Score> {
+        let (n, len) = (self.cur.len(), tour.len());
+        kept.clear();
+        kept.resize(n, false);
+        added.clear();
+        cand.clear();
+        // which current links the candidate keeps (the others it needs are new, whether
+        // built already or not)
+        for k in 0..len {
+            let key = self.index(tour[k]) * self.n_items + self.index(tour[(k + 1) % len]);
+            let id = self.ids[key];
+            match (id != NONE).then(|| self.pos[id as usize]) {
+                Some(p) if p != NONE => kept[p as usize] = true,
+                _ => added.push(k as u32),
+            }
+            cand.push(id);
+        }
+        changed.clear();
+        for &it in tour {
+            if let Item::Mod(m, f) = it
+                && f != self.flip[m]
+            {
+                changed.push(m);
+                self.nflip[m] = true;
+            }
+        }
+        let mut crossings = self.score.crossings as i64;
+        let mut violations = self.score.violations as i64;
+        // the dropped links: out go their pair terms (a pair of two dropped links counted
+        // twice, so once back in) and their copper terms
+        for r in (0..n).filter(|&k| !kept[k]) {
+            crossings -= self.pair[r].0 as i64;
+            violations -= (self.pair[r].1 + self.copper[r]) as i64;
+            for &(o, c, v) in &self.near[r] {
+                if o as usize > r && !kept[o as usize] {
+                    crossings += c as i64;
+                    violations += v as i64;
+                }
+            }
+        }
+        // the kept links against the flipped modules' vias, moved
+        for &m in changed.iter() {
+            for &k in &self.by_module[m] {
+                if kept[k as usize] {
+                    let (_, h0, h1) = self.mods_entry(self.cur[k as usize], m);
+                    violations += self.copper_change(m, h0, h1);
+                }
+            }
+        }
+        let worse = |c: i64, v: i64| (c, v) > (bound.crossings as i64, bound.violations as i64);
+        if worse(crossings, violations) {
+            return None;
+        }
+        // the added links: their copper, their pairs with the kept links and each other
+        for a in added.iter_mut() {
+            let k = *a as usize;
+            let id = self.link_id(tour[k], tour[(k + 1) % len]);
+            cand[k] = id;
+            *a = id;
+            violations += self.copper_term(id, |m| self.flip[m] != self.nflip[m]) as i64;
+            let mut sum = (0, 0);
+            self.for_near(self.links[id as usize].bb, |e, k| {
+                if kept[k] {
+                    let (c, v) = e.pair_of(id, e.cur[k]);
+                    sum = (sum.0 + c, sum.1 + v);
+                }
+            });
+            crossings += sum.0 as i64;
+            violations += sum.1 as i64;
+            if worse(crossings, violations) {
+                return None;
+            }
+        }
+        let (c, v) = self.pairs_among(added);
+        crossings += c as i64;
+        violations += v as i64;
+        if worse(crossings, violations) {
+            return None;
+        }
+        // the length, summed as the full score sums it
+        let mut length = 0.0;
+        for &id in cand.iter() {
+            for &l in &self.links[id as usize].seg_len {
+                length += l;
+            }
+        }
+        let s = Score {
+            crossings: crossings as usize,
+            violations: violations as usize,
+            length,
+        };
+        super::better(&s, bound).then_some(s)
+    }
+}
+
+/// Whether `p` lies within `reach` of the box (per axis; a cheap, conservative prune).
+fn near_box(p: DVec2, bb: &Aabb, reach: f64) -> bool {
+    p.x >= bb.min.x - reach
+        && p.x <= bb.max.x + reach
+        && p.y >= bb.min.y - reach
+        && p.y <= bb.max.y + reach
+}
+
+#[cfg(test)]
+mod tests;
