@@ -110,11 +110,13 @@ pub(crate) fn fill_gaps(
     for (i, &(c, a)) in st.iter().enumerate() {
         filled.add(Obb::new(c, a, half[i]));
     }
+    // the candidate angles with their axes, turned once (not per grid point)
     let mut angles = Vec::with_capacity(6);
     for i in 0..3 {
         let a = dom.edge_angle(i);
-        angles.push(a);
-        angles.push(a + std::f64::consts::FRAC_PI_2);
+        for a in [a, a + std::f64::consts::FRAC_PI_2] {
+            angles.push((a, rot(a)));
+        }
     }
     let step = (h.x.min(h.y) * tune.fill_step).max(1e-3);
     let (min, max) = dom.bbox();
@@ -134,8 +136,7 @@ pub(crate) fn fill_gaps(
             if d > 0.0 || d < -band {
                 continue;
             }
-            for &a in &angles {
-                let axes = rot(a);
+            for &(a, axes) in &angles {
                 if !filled.fits(dom, p, axes, h) {
                     continue;
                 }

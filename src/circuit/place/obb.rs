@@ -15,7 +15,13 @@ pub(crate) fn rot(a: f64) -> (DVec2, DVec2) {
 
 /// The four corners (CCW) of a box with centre `c`, angle `a` and half extents `h`.
 pub(crate) fn corners(c: DVec2, a: f64, h: DVec2) -> [DVec2; 4] {
-    let (u, v) = rot(a);
+    corners_on(c, rot(a), h)
+}
+
+/// [`corners`] from the box's unit axes (`rot` of its angle, which the solver keeps beside
+/// every angle: its sine and cosine were most of the placer's time, computed afresh per
+/// corner test).
+pub(crate) fn corners_on(c: DVec2, (u, v): (DVec2, DVec2), h: DVec2) -> [DVec2; 4] {
     let (x, y) = (u * h.x, v * h.y);
     [c - x - y, c + x - y, c + x + y, c - x + y]
 }

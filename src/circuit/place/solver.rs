@@ -4,7 +4,7 @@
 
 use super::TOL;
 use super::cvt::voronoi_centroids;
-use super::obb::{Bodies, SLOP, corners, rot};
+use super::obb::{Bodies, SLOP, corners_on, rot};
 use super::tri::Tri;
 use super::tuning::PlaceTuning;
 use glam::DVec2;
@@ -82,6 +82,7 @@ struct Run<'a> {
     rotate: bool,
     c: Vec<DVec2>,
     ang: Vec<f64>,
+    /// `rot(ang[i])`, updated with every angle.
     axes: Vec<(DVec2, DVec2)>,
     /// inverse rotational inertia of each grown rectangle (unit mass)
     inv_i: Vec<f64>,
@@ -186,13 +187,14 @@ impl<'a> Run<'a> {
     /// turn the bodies into each other's orientation.
     fn rotating_push(&mut self, i: usize, j: usize, ax: DVec2, from_i: bool, push: f64) {
         let (c, ang, half, inv_i) = (&mut self.c, &mut self.ang, &self.pb.half, &self.inv_i);
+        let axes = &mut self.axes;
         let p = if from_i {
-            *corners(c[j], ang[j], half[j])
+            *corners_on(c[j], axes[j], half[j])
                 .iter()
                 .min_by(|a, b| a.dot(ax).total_cmp(&b.dot(ax)))
                 .unwrap_or(&c[j])
         } else {
-            *corners(c[i], ang[i], half[i])
+            *corners_on(c[i], axes[i], half[i])
                 .iter()
                 .max_by(|a, b| a.dot(ax).total_cmp(&b.dot(ax)))
                 .unwrap_or(&c[i])
@@ -205,8 +207,8 @@ impl<'a> Run<'a> {
         c[j] += ax * lam;
         ang[i] += ri * inv_i[i] * lam;
         ang[j] += rj * inv_i[j] * lam;
-        self.axes[i] = rot(ang[i]);
-        self.axes[j] = rot(ang[j]);
+        axes[i] = rot(ang[i]);
+        axes[j] = rot(ang[j]);
     }
 
     /// Keep body `i` inside the walls: in the `Free` modes first by impulses at the deepest
@@ -220,7 +222,7 @@ impl<'a> Run<'a> {
             for _pass in 0..2 {
                 for e in 0..3 {
                     let ne = dom.n[e];
-                    let cs = corners(self.c[i], self.ang[i], h);
+                    let cs = corners_on(self.c[i], self.axes[i], h);
                     let (k, dmax) = cs.iter().map(|&q| dom.out(e, q)).enumerate().fold(
                         (0, f64::NEG_INFINITY),
                         |acc, (k, d)| {
