@@ -83,14 +83,19 @@ fn shape_of(p: DVec2, shapes: &Shapes) -> Option<usize> {
         .position(|s| !s.is_empty() && inside(p, &s[0]) && !s[1..].iter().any(|h| inside(p, h)))
 }
 
-/// The opened ground copper of the face.
+/// The opened ground copper of the face. The opening's erosion is folded into the cut:
+/// eroding `face − ∪ cuts` by `h` is `(face ⊖ h) − ∪ (cut ⊕ h)`, and every cut grown by `h`
+/// is again a stroke or a disc, `h` wider — one boolean, where eroding the cut plane's
+/// outline took as long as the cut itself.
 pub(crate) fn ground(inp: &Input) -> Shapes {
-    let face: Vec<[f64; 2]> = match crate::geom::offset_triangle(inp.face, [inp.plane_inset; 3]) {
+    let h = inp.min_width / 2.0 + MARGIN;
+    let face: Vec<[f64; 2]> = match crate::geom::offset_triangle(inp.face, [inp.plane_inset + h; 3])
+    {
         Some(t) => t.iter().map(|p| [p.x, p.y]).collect(),
         None => return Vec::new(),
     };
     let mut cut: Shapes = Vec::new();
-    let r = inp.trace_width / 2.0 + inp.clearance + MARGIN;
+    let r = inp.trace_width / 2.0 + inp.clearance + MARGIN + h;
     for t in inp.traces {
         if t.len() < 2 {
             continue;
@@ -103,17 +108,14 @@ pub(crate) fn ground(inp: &Input) -> Shapes {
         cut.extend(path.stroke(style, false));
     }
     for &(c, rad) in inp.holes {
-        cut.push(vec![disc(c, rad + inp.clearance + MARGIN)]);
+        cut.push(vec![disc(c, rad + inp.clearance + MARGIN + h)]);
     }
     let flat: Vec<Vec<[f64; 2]>> = cut.into_iter().flatten().collect();
-    let plane = if flat.is_empty() {
+    let eroded = if flat.is_empty() {
         vec![vec![face]]
     } else {
         vec![face].overlay(&flat, OverlayRule::Difference, FillRule::NonZero)
     };
-    // opening by half the minimum width
-    let h = inp.min_width / 2.0 + MARGIN;
-    let eroded: Shapes = plane.outline(&OutlineStyle::new(-h).line_join(LineJoin::Round(0.2)));
     eroded.outline(&OutlineStyle::new(h).line_join(LineJoin::Round(0.2)))
 }
 
@@ -194,6 +196,94 @@ mod tests {
             ..inp
         };
         assert_eq!(verify(&inp), Ok(()));
+    }
+
+    /// The opening as it was before the erosion was folded into the cut: the cut plane
+    /// eroded by its outline, then dilated.
+    fn ground_by_two_outlines(inp: &Input) -> Shapes {
+        let face: Vec<[f64; 2]> = crate::geom::offset_triangle(inp.face, [inp.plane_inset; 3])
+            .unwrap()
+            .iter()
+            .map(|p| [p.x, p.y])
+            .collect();
+        let r = inp.trace_width / 2.0 + inp.clearance + MARGIN;
+        let mut cut: Vec<Vec<[f64; 2]>> = Vec::new();
+        for t in inp.traces {
+            let path: Vec<[f64; 2]> = t.iter().map(|p| [p.x, p.y]).collect();
+            let style = StrokeStyle::new(2.0 * r)
+                .line_join(LineJoin::Round(0.2))
+                .start_cap(LineCap::Round(0.2))
+                .end_cap(LineCap::Round(0.2));
+            cut.extend(path.stroke(style, false).into_iter().flatten());
+        }
+        for &(c, rad) in inp.holes {
+            cut.push(disc(c, rad + inp.clearance + MARGIN));
+        }
+        let plane = vec![face].overlay(&cut, OverlayRule::Difference, FillRule::NonZero);
+        let h = inp.min_width / 2.0 + MARGIN;
+        let eroded: Shapes = plane.outline(&OutlineStyle::new(-h).line_join(LineJoin::Round(0.2)));
+        eroded.outline(&OutlineStyle::new(h).line_join(LineJoin::Round(0.2)))
+    }
+
+    fn area(shapes: &Shapes) -> f64 {
+        let ring = |r: &Vec<[f64; 2]>| {
+            (0..r.len())
+                .map(|i| {
+                    let (a, b) = (r[i], r[(i + 1) % r.len()]);
+                    a[0] * b[1] - a[1] * b[0]
+                })
+                .sum::<f64>()
+                / 2.0
+        };
+        shapes.iter().flatten().map(ring).sum::<f64>().abs()
+    }
+
+    /// The one-boolean erosion against the two outlines, on faces crossed by random traces
+    /// and vias (necks of every width among them): the same pieces, the same area within
+    /// the arcs' error, and the same verdict for random anchors.
+    #[test]
+    fn folded_erosion_matches_eroding_the_cut_plane() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut verdicts = [0usize; 2];
+        for _ in 0..100 {
+            // a point of the face (reflected into it when the draw falls outside)
+            let mut pt = || {
+                let (mut u, mut v) = (rng.random_range(0.0..1.0), rng.random_range(0.0..1.0));
+                if u + v > 1.0 {
+                    (u, v) = (1.0 - u, 1.0 - v);
+                }
+                let [a, b, c] = tri();
+                a + (b - a) * u + (c - a) * v
+            };
+            let traces: Vec<Vec<DVec2>> = (0..3).map(|_| vec![pt(), pt(), pt()]).collect();
+            let holes: Vec<(DVec2, f64)> = (0..8).map(|_| (pt(), 0.4)).collect();
+            let anchors: Vec<DVec2> = (0..2).map(|_| pt()).collect();
+            let inp = Input {
+                face: tri(),
+                plane_inset: 0.25,
+                traces: &traces,
+                trace_width: 0.2,
+                clearance: 0.2,
+                holes: &holes,
+                anchors: &anchors,
+                min_width: 0.2,
+            };
+            let (new, old) = (ground(&inp), ground_by_two_outlines(&inp));
+            assert_eq!(new.len(), old.len(), "pieces");
+            let (a, b) = (area(&new), area(&old));
+            assert!((a - b).abs() < 1e-3 * b.max(1.0), "areas {a} vs {b}");
+            let verdict = |g: &Shapes| {
+                let pieces: Vec<Option<usize>> = anchors.iter().map(|&p| shape_of(p, g)).collect();
+                pieces.iter().all(|p| p.is_some() && *p == pieces[0])
+            };
+            assert_eq!(verdict(&new), verdict(&old));
+            verdicts[verdict(&new) as usize] += 1;
+        }
+        assert!(
+            verdicts[0] > 5 && verdicts[1] > 5,
+            "both verdicts met: {verdicts:?}"
+        );
     }
 
     #[test]
