@@ -338,10 +338,22 @@ pub(crate) fn fill_zones(b: &Board, rules: &DesignRules) -> Vec<ZoneFill> {
         return Vec::new();
     }
     let obs = Obstacles::new(b, rules);
-    b.zones
+    // the largest zones first, one per task: a few large zones (star-024's) otherwise end
+    // up behind each other on one thread; each zone's fill depends on it alone, so the
+    // order leaves the answer unchanged
+    let size = |z: &Zone| {
+        let bb = bbox_of(&ring_of(&z.outline));
+        (bb.max - bb.min).x * (bb.max - bb.min).y
+    };
+    let mut order: Vec<(f64, usize)> = b.zones.iter().map(size).zip(0..).collect();
+    order.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    let mut fills: Vec<(usize, ZoneFill)> = order
         .par_iter()
-        .map(|z| fill_zone(z, &obs, rules))
-        .collect()
+        .with_max_len(1)
+        .map(|&(_, i)| (i, fill_zone(&b.zones[i], &obs, rules)))
+        .collect();
+    fills.sort_by_key(|f| f.0);
+    fills.into_iter().map(|f| f.1).collect()
 }
 
 fn fill_zone(z: &Zone, obs: &Obstacles, rules: &DesignRules) -> ZoneFill {
