@@ -171,20 +171,29 @@ mod tests {
         ]
     }
 
+    /// The test face at the paper's rules (0.2 mm traces, clearance and minimum width).
+    fn input<'a>(
+        traces: &'a [Vec<DVec2>],
+        holes: &'a [(DVec2, f64)],
+        anchors: &'a [DVec2],
+    ) -> Input<'a> {
+        Input {
+            face: tri(),
+            plane_inset: 0.25,
+            traces,
+            trace_width: 0.2,
+            clearance: 0.2,
+            holes,
+            anchors,
+            min_width: 0.2,
+        }
+    }
+
     #[test]
     fn a_wall_of_trace_splits_the_plane() {
         let traces = vec![vec![DVec2::new(-1.0, 8.0), DVec2::new(31.0, 8.0)]];
         let anchors = [DVec2::new(15.0, 3.0), DVec2::new(15.0, 15.0)];
-        let inp = Input {
-            face: tri(),
-            plane_inset: 0.25,
-            traces: &traces,
-            trace_width: 0.2,
-            clearance: 0.2,
-            holes: &[],
-            anchors: &anchors,
-            min_width: 0.2,
-        };
+        let inp = input(&traces, &[], &anchors);
         assert_eq!(verify(&inp), Err(Failure::Plane));
         // a gap in the wall joins the two halves again
         let traces = vec![
@@ -259,16 +268,7 @@ mod tests {
             let traces: Vec<Vec<DVec2>> = (0..3).map(|_| vec![pt(), pt(), pt()]).collect();
             let holes: Vec<(DVec2, f64)> = (0..8).map(|_| (pt(), 0.4)).collect();
             let anchors: Vec<DVec2> = (0..2).map(|_| pt()).collect();
-            let inp = Input {
-                face: tri(),
-                plane_inset: 0.25,
-                traces: &traces,
-                trace_width: 0.2,
-                clearance: 0.2,
-                holes: &holes,
-                anchors: &anchors,
-                min_width: 0.2,
-            };
+            let inp = input(&traces, &holes, &anchors);
             let (new, old) = (ground(&inp), ground_by_two_outlines(&inp));
             assert_eq!(new.len(), old.len(), "pieces");
             let (a, b) = (area(&new), area(&old));
@@ -292,16 +292,7 @@ mod tests {
             vec![DVec2::new(5.0, 5.0), DVec2::new(20.0, 5.0)],
             vec![DVec2::new(5.0, 5.3), DVec2::new(20.0, 5.3)],
         ];
-        let inp = Input {
-            face: tri(),
-            plane_inset: 0.25,
-            traces: &traces,
-            trace_width: 0.2,
-            clearance: 0.2,
-            holes: &[],
-            anchors: &[],
-            min_width: 0.2,
-        };
+        let inp = input(&traces, &[], &[]);
         assert_eq!(verify(&inp), Err(Failure::Traces));
     }
 }

@@ -66,6 +66,26 @@ fn problem(rng: &mut ChaCha8Rng, n: usize) -> (Vec<ModGeom>, Vec<TermGeom>, Vec<
     (mods, terms, obstacles)
 }
 
+/// The problem of [`problem`]'s parts, on a face around them, at the default rules.
+fn order_problem<'a>(
+    mods: &'a [ModGeom],
+    terms: &'a [TermGeom],
+    obstacles: &'a [(DVec2, f64)],
+) -> OrderProblem<'a> {
+    OrderProblem {
+        mods,
+        terms,
+        obstacles,
+        rules: DesignRules::default(),
+        via_radius: DesignRules::default().via_radius(),
+        face: Some([
+            DVec2::new(0.0, 0.0),
+            DVec2::new(40.0, 0.0),
+            DVec2::new(20.0, 30.0),
+        ]),
+    }
+}
+
 /// A random tour: terminals in order, modules shuffled in between, flips at random.
 fn random_tour(rng: &mut ChaCha8Rng, n_mods: usize, n_terms: usize) -> Vec<Item> {
     let mut mods: Vec<usize> = (0..n_mods).collect();
@@ -91,18 +111,7 @@ fn candidate_scores_equal_the_full_score() {
     let mut rng = ChaCha8Rng::seed_from_u64(19);
     for n in [3, 12, 30] {
         let (mods, terms, obstacles) = problem(&mut rng, n);
-        let p = OrderProblem {
-            mods: &mods,
-            terms: &terms,
-            obstacles: &obstacles,
-            rules: DesignRules::default(),
-            via_radius: DesignRules::default().via_radius(),
-            face: Some([
-                DVec2::new(0.0, 0.0),
-                DVec2::new(40.0, 0.0),
-                DVec2::new(20.0, 30.0),
-            ]),
-        };
+        let p = order_problem(&mods, &terms, &obstacles);
         let mut tour = random_tour(&mut rng, n, terms.len());
         let mut eval = Incremental::new(&p, &tour);
         assert!(same(&eval.current(), &p.score(&tour)));
@@ -170,18 +179,7 @@ fn run_scores_equal_the_full_score() {
     let (mut checked, mut declined) = (0, 0);
     for n in [4, 16, 30] {
         let (mods, terms, obstacles) = problem(&mut rng, n);
-        let p = OrderProblem {
-            mods: &mods,
-            terms: &terms,
-            obstacles: &obstacles,
-            rules: DesignRules::default(),
-            via_radius: DesignRules::default().via_radius(),
-            face: Some([
-                DVec2::new(0.0, 0.0),
-                DVec2::new(40.0, 0.0),
-                DVec2::new(20.0, 30.0),
-            ]),
-        };
+        let p = order_problem(&mods, &terms, &obstacles);
         let tour = random_tour(&mut rng, n, terms.len());
         let mut eval = Incremental::new(&p, &tour);
         let mut run = eval.new_run();
