@@ -134,6 +134,10 @@ impl Aabb {
             max: self.max.max(o.max),
         }
     }
+    /// True when the point lies in the box grown by `margin`.
+    pub fn near_point(&self, p: DVec2, margin: f64) -> bool {
+        self.near(&Aabb { min: p, max: p }, margin)
+    }
     /// True when the boxes, each grown by `margin`, overlap.
     pub fn near(&self, o: &Aabb, margin: f64) -> bool {
         self.min.x - margin <= o.max.x

@@ -56,6 +56,16 @@ pub enum Item {
     Mod(usize, bool),
 }
 
+impl Item {
+    /// The item turned round: a module with its flip toggled, a terminal as it is.
+    pub(crate) fn flipped(self) -> Item {
+        match self {
+            Item::Mod(m, f) => Item::Mod(m, !f),
+            t => t,
+        }
+    }
+}
+
 pub(crate) struct OrderProblem<'a> {
     pub mods: &'a [ModGeom],
     pub terms: &'a [TermGeom],
@@ -509,10 +519,7 @@ pub(crate) fn order_tour(p: &OrderProblem) -> (Vec<Item>, Score) {
 /// each), terminals fixed. O(n²) per pass.
 fn length_search(p: &OrderProblem, tour: &mut Vec<Item>, passes: usize) {
     let g = |it: Item| p.geom(it);
-    let flip = |it: Item| match it {
-        Item::Mod(m, f) => Item::Mod(m, !f),
-        t => t,
-    };
+    let flip = Item::flipped;
     let d = |a: Item, b: Item| (g(b).0 - g(a).1).length();
     for _ in 0..passes {
         let n = tour.len();

@@ -432,15 +432,7 @@ fn fill_zone(z: &Zone, obs: &Obstacles, rules: &DesignRules) -> ZoneFill {
     let anchors: Vec<&knockout::Anchor> = of_net[lo..hi]
         .iter()
         .filter(|a| a.layers.has(z.layer))
-        .filter(|a| {
-            zb.near(
-                &Aabb {
-                    min: a.at,
-                    max: a.at,
-                },
-                a.radius,
-            )
-        })
+        .filter(|a| zb.near_point(a.at, a.radius))
         // beyond the zone's hull by more than its copper: it holds nothing here (the anchors
         // of the neighbouring faces under the box would each cost two point tests per shape)
         .filter(|a| !beyond_an_edge(&[[a.at.x, a.at.y]], &hull, a.radius))
@@ -450,11 +442,7 @@ fn fill_zone(z: &Zone, obs: &Obstacles, rules: &DesignRules) -> ZoneFill {
     let kept = thick.into_iter().filter(|s| {
         let bb = bbox_of(&s[0]);
         anchors.iter().any(|a| {
-            let at = Aabb {
-                min: a.at,
-                max: a.at,
-            };
-            bb.near(&at, a.radius)
+            bb.near_point(a.at, a.radius)
                 && (shape_contains(s, a.at) || (a.radius > 0.0 && near_boundary(s, a.at, a.radius)))
         })
     });

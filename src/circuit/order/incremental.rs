@@ -49,24 +49,35 @@ struct CachedLink {
     mods: Vec<(usize, usize, usize)>,
 }
 
-/// The current tour's links binned by their boxes, to find the ones near a new link.
+/// Boxes binned by the cells they meet: the current tour's links (by their boxes, to find
+/// the ones near a new link) and the modules' centres (as points, which no move shifts).
 #[derive(Default)]
 struct Grid {
     min: DVec2,
     cell: f64,
     nx: usize,
     ny: usize,
-    /// Per cell, the tour positions whose link's box (grown by half the pair margin) meets it.
+    /// Per cell, the indices of the boxes (grown by `grow` at build) that meet it.
     cells: Vec<Vec<u32>>,
 }
 
 impl Grid {
+    /// The boxes grown by `grow`, in cells sized for about one box each.
     fn build(boxes: &[Aabb], grow: f64) -> Grid {
         let Some(all) = boxes.iter().copied().reduce(Aabb::union) else {
             return Grid::default();
         };
         let ext = all.max - all.min + DVec2::splat(2.0 * grow);
         let cell = ((ext.x * ext.y) / boxes.len() as f64).sqrt().max(0.5);
+        Grid::with_cell(boxes, grow, cell)
+    }
+
+    /// The boxes grown by `grow`, in cells of side `cell` (empty without boxes).
+    fn with_cell(boxes: &[Aabb], grow: f64, cell: f64) -> Grid {
+        let Some(all) = boxes.iter().copied().reduce(Aabb::union) else {
+            return Grid::default();
+        };
+        let ext = all.max - all.min + DVec2::splat(2.0 * grow);
         let min = all.min - DVec2::splat(grow);
         let nx = ((ext.x / cell) as usize + 1).min(256);
         let ny = ((ext.y / cell) as usize + 1).min(256);
@@ -98,64 +109,19 @@ impl Grid {
             at(bb.max.y + grow, self.min.y, self.ny),
         )
     }
-}
 
-/// Points binned once each (the modules' centres, which no move shifts), for the ones within
-/// a reach of a box.
-struct PointGrid {
-    min: DVec2,
-    cell: f64,
-    nx: usize,
-    ny: usize,
-    cells: Vec<Vec<usize>>,
-}
-
-impl PointGrid {
-    fn build(points: &[DVec2], cell: f64) -> PointGrid {
-        let lo = points
-            .iter()
-            .copied()
-            .reduce(DVec2::min)
-            .unwrap_or(DVec2::ZERO);
-        let hi = points
-            .iter()
-            .copied()
-            .reduce(DVec2::max)
-            .unwrap_or(DVec2::ZERO);
-        let cell = cell.max(0.5);
-        let nx = (((hi.x - lo.x) / cell) as usize + 1).min(256);
-        let ny = (((hi.y - lo.y) / cell) as usize + 1).min(256);
-        let mut g = PointGrid {
-            min: lo,
-            cell,
-            nx,
-            ny,
-            cells: vec![Vec::new(); nx * ny],
-        };
-        for (i, p) in points.iter().enumerate() {
-            let (x, y) = (g.at(p.x, g.min.x, nx), g.at(p.y, g.min.y, ny));
-            g.cells[y * nx + x].push(i);
+    /// Calls `f` with every entry of the cells a box grown by `grow` meets (an entry once
+    /// per cell it is in: once each for points).
+    fn each(&self, bb: &Aabb, grow: f64, mut f: impl FnMut(usize)) {
+        if self.cells.is_empty() {
+            return;
         }
-        g
-    }
-
-    fn at(&self, v: f64, lo: f64, n: usize) -> usize {
-        (((v - lo) / self.cell).max(0.0) as usize).min(n - 1)
-    }
-
-    /// Calls `f` for every point within `reach` of `bb` per axis (and some others).
-    fn for_each(&self, bb: &Aabb, reach: f64, mut f: impl FnMut(usize)) {
-        let (x0, x1) = (
-            self.at(bb.min.x - reach, self.min.x, self.nx),
-            self.at(bb.max.x + reach, self.min.x, self.nx),
-        );
-        let (y0, y1) = (
-            self.at(bb.min.y - reach, self.min.y, self.ny),
-            self.at(bb.max.y + reach, self.min.y, self.ny),
-        );
+        let (x0, x1, y0, y1) = self.range(bb, grow);
         for y in y0..=y1 {
             for x in x0..=x1 {
-                self.cells[y * self.nx + x].iter().for_each(|&i| f(i));
+                self.cells[y * self.nx + x]
+                    .iter()
+                    .for_each(|&i| f(i as usize));
             }
         }
     }
@@ -177,7 +143,7 @@ pub(super) struct Incremental<'p, 'a> {
     fixed_reach: f64,
     /// Modules binned by centre, and how far from a link's box any of a module's vias can
     /// reach.
-    mod_grid: PointGrid,
+    mod_grid: Grid,
     mod_reach: f64,
     /// Per module, how far its vias stand from its centre.
     spread: Vec<f64>,
@@ -227,8 +193,13 @@ impl<'p, 'a> Incremental<'p, 'a> {
             })
             .collect();
         let mod_reach = spread.iter().copied().fold(0.0, f64::max) + via_reach;
-        let centres: Vec<DVec2> = p.mods.iter().map(|m| m.centre).collect();
-        let mod_grid = PointGrid::build(&centres, mod_reach);
+        let centres: Vec<Aabb> = (p.mods.iter())
+            .map(|m| Aabb {
+                min: m.centre,
+                max: m.centre,
+            })
+            .collect();
+        let mod_grid = Grid::with_cell(&centres, 0.0, mod_reach.max(0.5));
         let n_items = p.terms.len() + 2 * p.mods.len();
         let mut e = Incremental {
             p,
@@ -300,14 +271,14 @@ impl<'p, 'a> Incremental<'p, 'a> {
         let to = (self.fixed).partition_point(|c| c.at.x <= bb.max.x + self.fixed_reach);
         let fixed_hits = self.fixed[from..to.max(from)]
             .iter()
-            .filter(|c| c.foreign_to(a, b) && near_box(c.at, &bb, self.fixed_reach))
+            .filter(|c| c.foreign_to(a, b) && bb.near_point(c.at, self.fixed_reach))
             .map(|c| self.p.copper_hits(&pts, c.at, c.r))
             .sum();
         let mut mods = Vec::new();
-        self.mod_grid.for_each(&bb, self.mod_reach, |m| {
+        self.mod_grid.each(&bb, self.mod_reach, |m| {
             let c = self.p.mods[m].centre;
             let reach = self.spread[m] + self.via_reach;
-            if near_box(c, &bb, self.mod_reach)
+            if bb.near_point(c, self.mod_reach)
                 && (pts.windows(2)).any(|w| point_segment_distance(c, w[0], w[1]) < reach)
             {
                 let hits = |f| self.module_hits(&pts, &bb, (a, b), m, f);
@@ -347,7 +318,7 @@ impl<'p, 'a> Incremental<'p, 'a> {
     ) -> usize {
         self.p
             .module_copper(Item::Mod(m, f))
-            .filter(|c| c.foreign_to(ends.0, ends.1) && near_box(c.at, bb, self.via_reach))
+            .filter(|c| c.foreign_to(ends.0, ends.1) && bb.near_point(c.at, self.via_reach))
             .map(|c| self.p.copper_hits(pts, c.at, c.r))
             .sum()
     }
@@ -398,6 +369,26 @@ impl<'p, 'a> Incremental<'p, 'a> {
         }
     }
 
+    /// The pair terms of link `id` with the current tour's links at the positions `keep`
+    /// accepts.
+    fn pairs_with_current(&mut self, id: u32, keep: impl Fn(usize) -> bool) -> (usize, usize) {
+        let mut sum = (0, 0);
+        self.for_near(self.links[id as usize].bb, |e, k| {
+            if keep(k) {
+                let (c, v) = e.pair_of(id, e.cur[k]);
+                sum = (sum.0 + c, sum.1 + v);
+            }
+        });
+        sum
+    }
+
+    /// Adds link `id`'s length to `length` segment by segment, as the full score sums it.
+    fn add_length(&self, length: &mut f64, id: u32) {
+        for &l in &self.links[id as usize].seg_len {
+            *length += l;
+        }
+    }
+
     /// The pair terms among the links `ids` (reordered): a sweep along the axis they spread
     /// most on, so a long reversal's new links are not all tested against each other.
     fn pairs_among(&self, ids: &mut [u32]) -> (usize, usize) {
@@ -437,9 +428,7 @@ impl<'p, 'a> Incremental<'p, 'a> {
         let mut length = 0.0;
         for k in 0..n {
             let id = self.link_id(tour[k], tour[(k + 1) % n]);
-            for &l in &self.links[id as usize].seg_len {
-                length += l;
-            }
+            self.add_length(&mut length, id);
             cand.push(id);
         }
         self.cand = cand;
@@ -597,13 +586,7 @@ impl<'p, 'a> Incremental<'p, 'a> {
             cand[k] = id;
             *a = id;
             violations += self.copper_term(id, |m| self.flip[m] != self.nflip[m]) as i64;
-            let mut sum = (0, 0);
-            self.for_near(self.links[id as usize].bb, |e, k| {
-                if kept[k] {
-                    let (c, v) = e.pair_of(id, e.cur[k]);
-                    sum = (sum.0 + c, sum.1 + v);
-                }
-            });
+            let sum = self.pairs_with_current(id, |k| kept[k]);
             crossings += sum.0 as i64;
             violations += sum.1 as i64;
             if worse(crossings, violations) {
@@ -619,9 +602,7 @@ impl<'p, 'a> Incremental<'p, 'a> {
         // the length, summed as the full score sums it
         let mut length = 0.0;
         for &id in cand.iter() {
-            for &l in &self.links[id as usize].seg_len {
-                length += l;
-            }
+            self.add_length(&mut length, id);
         }
         let s = Score {
             crossings: crossings as usize,
@@ -630,14 +611,6 @@ impl<'p, 'a> Incremental<'p, 'a> {
         };
         super::better(&s, bound).then_some(s)
     }
-}
-
-/// Whether `p` lies within `reach` of the box (per axis; a cheap, conservative prune).
-fn near_box(p: DVec2, bb: &Aabb, reach: f64) -> bool {
-    p.x >= bb.min.x - reach
-        && p.x <= bb.max.x + reach
-        && p.y >= bb.min.y - reach
-        && p.y <= bb.max.y + reach
 }
 
 #[cfg(test)]

@@ -81,13 +81,6 @@ fn module_of(it: Item) -> usize {
     }
 }
 
-fn flipped(it: Item) -> Item {
-    match it {
-        Item::Mod(m, f) => Item::Mod(m, !f),
-        t => t,
-    }
-}
-
 impl Incremental<'_, '_> {
     /// Starts the runs at `i` of `tour` (the current tour; `i >= 1`, `tour[i]` a module):
     /// the run `i..=i`, one module flipped in place.
@@ -126,11 +119,8 @@ impl Incremental<'_, '_> {
         }
         let id = self.cur[k];
         // it was kept: out go its pairs with the inner links and its copper change
-        let bb = self.links[id as usize].bb;
         for &e in &run.inner {
-            if self.links[e as usize].bb.near(&bb, self.min_tt) {
-                sub(&mut run.inner_kept, self.pair_of(e, id));
-            }
+            sub(&mut run.inner_kept, self.pair_of(e, id));
         }
         for &(m, h0, h1) in &self.links[id as usize].mods {
             if run.in_run[m] {
@@ -160,26 +150,16 @@ impl Incremental<'_, '_> {
     /// Extends the run by one module: `i..=j` becomes `i..=j+1`.
     pub(in crate::circuit::order) fn extend_run(&mut self, run: &mut Run, tour: &[Item]) {
         let j = run.j;
-        run.j = j + 1;
         // position j+1 (x_{j+1} -> x_{j+2}) drops out; it counted as kept until now
-        run.j = j;
         self.drop_position(run, j + 1);
         run.j = j + 1;
         self.flip_into_run(run, module_of(tour[j + 1]));
         // the new inner link, flipped x_{j+1} -> flipped x_j, with the flips as they are now
-        let e = self.link_id(flipped(tour[j + 1]), flipped(tour[j]));
-        let bb = self.links[e as usize].bb;
+        let e = self.link_id(tour[j + 1].flipped(), tour[j].flipped());
         for &o in &run.inner {
-            if self.links[o as usize].bb.near(&bb, self.min_tt) {
-                add(&mut run.among_inner, self.pair_of(e, o));
-            }
+            add(&mut run.among_inner, self.pair_of(e, o));
         }
-        let mut with_kept = (0, 0);
-        self.for_near(bb, |s, k| {
-            if run.kept(k) {
-                add(&mut with_kept, s.pair_of(e, s.cur[k]));
-            }
-        });
+        let with_kept = self.pairs_with_current(e, |k| run.kept(k));
         add(&mut run.inner_kept, with_kept);
         run.inner_copper += self.copper_term(e, |m| self.flip[m] != run.in_run[m]) as i64;
         for &(m, _, _) in &self.links[e as usize].mods {
@@ -213,27 +193,18 @@ impl Incremental<'_, '_> {
         if (crossings, violations) > (c0, v0) {
             return None;
         }
-        let b1 = self.link_id(tour[i - 1], flipped(tour[j]));
-        let b2 = self.link_id(flipped(tour[i]), tour[(j + 1) % n]);
+        let b1 = self.link_id(tour[i - 1], tour[j].flipped());
+        let b2 = self.link_id(tour[i].flipped(), tour[(j + 1) % n]);
         let mut p = self.pair_of(b1, b2);
         for b in [b1, b2] {
             violations += self.copper_term(b, |m| self.flip[m] != run.in_run[m]) as i64;
-            let bb = self.links[b as usize].bb;
             for &o in &run.inner {
-                if self.links[o as usize].bb.near(&bb, self.min_tt) {
-                    add(&mut p, self.pair_of(b, o));
-                }
+                add(&mut p, self.pair_of(b, o));
             }
             if (crossings + p.0 as i64, violations + p.1 as i64) > (c0, v0) {
                 return None;
             }
-            let mut with_kept = (0, 0);
-            self.for_near(bb, |s, k| {
-                if run.kept(k) {
-                    add(&mut with_kept, s.pair_of(b, s.cur[k]));
-                }
-            });
-            add(&mut p, with_kept);
+            add(&mut p, self.pairs_with_current(b, |k| run.kept(k)));
         }
         crossings += p.0 as i64;
         violations += p.1 as i64;
@@ -242,21 +213,13 @@ impl Incremental<'_, '_> {
         }
         // the length, link by link in the candidate's order
         let mut length = 0.0;
-        let mut sum = |id: u32| {
-            for &l in &self.links[id as usize].seg_len {
-                length += l;
-            }
-        };
-        for k in 0..i - 1 {
-            sum(self.cur[k]);
-        }
-        sum(b1);
-        for &e in run.inner.iter().rev() {
-            sum(e);
-        }
-        sum(b2);
-        for k in j + 1..n {
-            sum(self.cur[k]);
+        let order = (self.cur[..i - 1].iter())
+            .chain([&b1])
+            .chain(run.inner.iter().rev())
+            .chain([&b2])
+            .chain(&self.cur[j + 1..n]);
+        for &id in order {
+            self.add_length(&mut length, id);
         }
         let s = Score {
             crossings: crossings as usize,
