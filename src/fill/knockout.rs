@@ -17,7 +17,7 @@ use std::f64::consts::{PI, TAU};
 use glam::DVec2;
 
 use crate::board::{Board, CopperLayer};
-use crate::geom::{circle_through, in_convex, segment_distance};
+use crate::geom::{Aabb, circle_through, in_convex, segment_distance};
 use crate::kicad::footprint::{self, Pad};
 use crate::path::ArcPath;
 
@@ -42,27 +42,56 @@ pub(crate) fn disc(r: f64, max_error: f64) -> Vec<DVec2> {
         .collect()
 }
 
+/// A convex counter-clockwise polygon made ready to be the second term of many
+/// [`minkowski`] sums: its lowest corner first, and its edges. A board's tens of thousands of
+/// knockouts grow their cores by a handful of discs.
+pub(crate) struct Summand {
+    pts: Vec<DVec2>,
+    edges: Vec<DVec2>,
+}
+
+impl Summand {
+    pub(crate) fn new(p: &[DVec2]) -> Summand {
+        let pts = lowest_first(p);
+        Summand {
+            edges: edges_of(&pts),
+            pts,
+        }
+    }
+}
+
+/// The corners from the lowest (then leftmost) on.
+fn lowest_first(p: &[DVec2]) -> Vec<DVec2> {
+    let k = (0..p.len())
+        .min_by(|&i, &j| p[i].y.total_cmp(&p[j].y).then(p[i].x.total_cmp(&p[j].x)))
+        .unwrap_or(0);
+    p[k..].iter().chain(&p[..k]).copied().collect()
+}
+
+/// The edge vectors of a polygon (none for a point).
+fn edges_of(p: &[DVec2]) -> Vec<DVec2> {
+    if p.len() < 2 {
+        return Vec::new();
+    }
+    (0..p.len()).map(|i| p[(i + 1) % p.len()] - p[i]).collect()
+}
+
 /// The Minkowski sum of two convex counter-clockwise polygons (`a` may be one point or a
 /// segment), by merging their edges in order of direction: linear, where the hull of all
 /// pairwise sums sorted every knockout's points (60 000 of them on dome-081 small).
+#[cfg(test)]
 pub(crate) fn minkowski(a: &[DVec2], b: &[DVec2]) -> Vec<DVec2> {
-    if a.is_empty() || b.is_empty() {
+    minkowski_with(a, &Summand::new(b))
+}
+
+/// [`minkowski`] with its second term made ready.
+pub(crate) fn minkowski_with(a: &[DVec2], b: &Summand) -> Vec<DVec2> {
+    if a.is_empty() || b.pts.is_empty() {
         return Vec::new();
     }
-    let lowest_first = |p: &[DVec2]| -> Vec<DVec2> {
-        let k = (0..p.len())
-            .min_by(|&i, &j| p[i].y.total_cmp(&p[j].y).then(p[i].x.total_cmp(&p[j].x)))
-            .unwrap_or(0);
-        p[k..].iter().chain(&p[..k]).copied().collect()
-    };
-    let edges = |p: &[DVec2]| -> Vec<DVec2> {
-        if p.len() < 2 {
-            return Vec::new();
-        }
-        (0..p.len()).map(|i| p[(i + 1) % p.len()] - p[i]).collect()
-    };
     // From the lowest vertex the edge directions turn once round, from angle 0 up to 2π:
-    // order them by half-turn (upper first), then by the cross product.
+    // order them by half-turn (upper first), then by the cross product (parallel within
+    // 1e-12 of the lengths' product, compared squared: no square roots in the merge).
     let upper = |u: DVec2| u.y > 0.0 || (u.y == 0.0 && u.x > 0.0);
     let cmp = |u: DVec2, v: DVec2| -> std::cmp::Ordering {
         use std::cmp::Ordering::*;
@@ -71,7 +100,7 @@ pub(crate) fn minkowski(a: &[DVec2], b: &[DVec2]) -> Vec<DVec2> {
             (false, true) => Greater,
             _ => {
                 let c = u.perp_dot(v);
-                if c.abs() <= 1e-12 * u.length() * v.length() {
+                if c * c <= 1e-24 * u.length_squared() * v.length_squared() {
                     Equal
                 } else if c > 0.0 {
                     Less
@@ -81,8 +110,9 @@ pub(crate) fn minkowski(a: &[DVec2], b: &[DVec2]) -> Vec<DVec2> {
             }
         }
     };
-    let (a, b) = (lowest_first(a), lowest_first(b));
-    let (ea, eb) = (edges(&a), edges(&b));
+    let a = lowest_first(a);
+    let ea = edges_of(&a);
+    let (b, eb) = (&b.pts, &b.edges);
     let mut out = Vec::with_capacity(a.len() + b.len());
     let (mut i, mut j) = (0, 0);
     out.push(a[0] + b[0]);
@@ -334,30 +364,47 @@ pub(crate) fn copper_pieces(b: &Board, sagitta: f64) -> Vec<CopperPiece> {
     out
 }
 
-/// Copper of a net that connects a pour island it overlaps: a point and the radius of
-/// copper around it.
+/// Copper of a net that connects a pour island it overlaps: a point (a pad or via centre) or
+/// a segment of a track's centre line, and the radius of copper around it.
 #[derive(Clone, Debug)]
 pub(crate) struct Anchor {
     pub layers: Layers,
-    pub at: DVec2,
-    /// 0 for a pad or via centre; half the width for a point on a track's centre line.
+    pub a: DVec2,
+    /// The segment's other end; `a` again for a pad or via.
+    pub b: DVec2,
+    /// 0 for a pad or via centre; half the width for a track.
     pub radius: f64,
+    /// The box of `a` and `b` (not grown by the radius).
+    pub bbox: Aabb,
 }
 
-/// Spacing of the points sampled along tracks, mm: small against the narrowest track (0.2).
-const TRACK_SAMPLE: f64 = 0.05;
-
-/// Where a pour is connected to copper of its net: pad and via centres, and points every
-/// [`TRACK_SAMPLE`] along every track with its half width. KiCad keeps an island that any
-/// same-net copper overlaps — a hinge's gnd stub may reach a face's pour with its width only,
-/// its centre line ending just short of the island — so a track anchors an island within
-/// half its width. A fill island anchored by none of its own net's is removed. Only nets
+/// Where a pour is connected to copper of its net: pad and via centres, and every segment of
+/// every track (arcs as chords) with its half width. KiCad keeps an island that any same-net
+/// copper overlaps — a hinge's gnd stub may reach a face's pour with its width only, its
+/// centre line ending just short of the island — so a track anchors an island within half
+/// its width of it. A fill island anchored by none of its own net's is removed. Only nets
 /// that have a zone can anchor one, so the copper of the others (the data tracks, by far the
-/// most track length) is not sampled. By net, each net's anchors in order of x (a zone looks
-/// at the slice under its box).
+/// most track length) is left out. By net, each net's anchors in order of their boxes' left
+/// sides (a zone looks at the slice under its box).
+///
+/// A segment, not points sampled along it: dome-081 small's power tracks sampled every
+/// 0.05 mm gave 459 000 anchors, a third of the time spent building the fill's obstacles.
 pub(crate) fn anchors(b: &Board) -> BTreeMap<String, Vec<Anchor>> {
     let zoned: std::collections::BTreeSet<&str> = b.zones.iter().map(|z| z.net.as_str()).collect();
     let mut out: BTreeMap<String, Vec<Anchor>> = BTreeMap::new();
+    let mut push = |net: &str, layers: Layers, a: DVec2, b: DVec2, radius: f64| {
+        let bbox = Aabb {
+            min: a.min(b),
+            max: a.max(b),
+        };
+        (out.entry(net.to_string()).or_default()).push(Anchor {
+            layers,
+            a,
+            b,
+            radius,
+            bbox,
+        });
+    };
     for f in &b.footprints {
         let Some(fp) = footprint::get(&f.footprint) else {
             continue;
@@ -369,43 +416,24 @@ pub(crate) fn anchors(b: &Board) -> BTreeMap<String, Vec<Anchor>> {
                 .filter(|n| zoned.contains(n.as_str()))
             {
                 let at = footprint::local_to_sheet(p.at, f.at, f.angle);
-                out.entry(net.clone()).or_default().push(Anchor {
-                    layers: Layers::of_pad(p),
-                    at,
-                    radius: 0.0,
-                });
+                push(net, Layers::of_pad(p), at, at, 0.0);
             }
         }
     }
     for v in b.vias.iter().filter(|v| zoned.contains(v.net.as_str())) {
-        out.entry(v.net.clone()).or_default().push(Anchor {
-            layers: Layers::BOTH,
-            at: v.at,
-            radius: 0.0,
-        });
+        push(&v.net, Layers::BOTH, v.at, v.at, 0.0);
     }
     for t in b.tracks.iter().filter(|t| zoned.contains(t.net.as_str())) {
         let pts = t.path.polyline(0.2);
-        let of_net = out.entry(t.net.clone()).or_default();
-        let mut push = |q: DVec2| {
-            of_net.push(Anchor {
-                layers: Layers::of(t.layer),
-                at: q,
-                radius: t.width / 2.0,
-            })
-        };
         for w in pts.windows(2) {
-            let n = ((w[1] - w[0]).length() / TRACK_SAMPLE).ceil().max(1.0) as usize;
-            for k in 0..n {
-                push(w[0].lerp(w[1], k as f64 / n as f64));
-            }
+            push(&t.net, Layers::of(t.layer), w[0], w[1], t.width / 2.0);
         }
-        if let Some(&q) = pts.last() {
-            push(q);
+        if let [q] = pts[..] {
+            push(&t.net, Layers::of(t.layer), q, q, t.width / 2.0);
         }
     }
     for v in out.values_mut() {
-        v.sort_by(|a, b| a.at.x.total_cmp(&b.at.x));
+        v.sort_by(|a, b| a.bbox.min.x.total_cmp(&b.bbox.min.x));
     }
     out
 }

@@ -116,7 +116,8 @@ struct Obstacles {
     board: Vec<(Vec<Ring>, Aabb)>,
     /// Each zoned net's anchors, by x (a zone looks at the slice under its box).
     anchors: BTreeMap<String, Vec<knockout::Anchor>>,
-    /// The largest anchor radius: how far beyond a box an anchor can still reach into it.
+    /// How far left of a box an anchor's box may start and its copper still reach into it:
+    /// the widest anchor box plus the largest radius.
     anchor_reach: f64,
     /// The opening's erosion and dilation (mm; 0 when the rules ask for no minimum width).
     inset: f64,
@@ -146,63 +147,19 @@ impl Obstacles {
         // 0.01 mm past KiCad's: 6.6e-3 mm² of the example's fill.)
         let sag = rules.max_error / 2.0;
         let inset = opening_inset(rules);
-        let pieces = knockout::copper_pieces(b, sag);
-        // the two polygons each clearance radius grows a core by, made once per radius (a
-        // board has a handful of radii and tens of thousands of pieces)
-        let grow = GROWN_SAGITTA.min(inset / 2.0);
-        let discs: BTreeMap<u64, (Vec<DVec2>, Vec<DVec2>)> = (pieces.iter())
-            .map(|p| (p.radius + rules.clearance + EXTRA_CLEARANCE).to_bits())
-            .collect::<std::collections::BTreeSet<u64>>()
-            .into_iter()
-            .map(|bits| {
-                let r = f64::from_bits(bits);
-                let disc = knockout::disc(r, sag);
-                let grown = if inset > 0.0 {
-                    knockout::grown_disc(r, sag, inset, grow)
-                } else {
-                    disc.clone()
-                };
-                (bits, (disc, grown))
-            })
-            .collect();
-        let knockouts: Vec<Knockout> = pieces
-            .into_par_iter()
-            .map(|p| {
-                let r = p.radius + rules.clearance + EXTRA_CLEARANCE;
-                let (disc, grown_disc) = &discs[&r.to_bits()];
-                let core = crate::geom::convex_hull(p.core);
-                let ring = ring_of(&knockout::minkowski(&core, disc));
-                let grown = ring_of(&knockout::minkowski(&core, grown_disc));
-                Knockout {
-                    layers: p.layers,
-                    net: p.net,
-                    bbox: bbox_of(&grown),
-                    ring,
-                    grown,
-                }
-            })
-            .collect();
-        // Flattened slot arcs bulge into the slot by up to `sag`, and the erosion's round
-        // joins cut chords up to `EDGE_JOIN_SAGITTA` into the clearance: erode by both more.
-        let contours: Vec<Ring> = b
-            .edge_cuts
-            .iter()
-            .map(|c| ring_of(&knockout::flatten(c, sag)))
-            .collect();
-        let area = contours.overlay(&Vec::<Ring>::new(), OverlayRule::Subject, FillRule::EvenOdd);
-        let by = rules.edge_clearance + EXTRA_CLEARANCE + sag + EDGE_JOIN_SAGITTA + inset;
-        let step = 2.0 * (1.0 - EDGE_JOIN_SAGITTA / by).acos_det();
-        let board = area
-            .outline(&OutlineStyle::new(-by).line_join(LineJoin::Round(step)))
-            .into_iter()
-            .map(|s| {
-                let bb = bbox_of(&s[0]);
-                (s, bb)
-            })
-            .collect();
-        let anchors = knockout::anchors(b);
+        // the knockouts, the board's erosion and the anchors are independent: built side by
+        // side, the two smaller ones beside the first's parallel part
+        let ((knockouts, board), anchors) = rayon::join(
+            || {
+                rayon::join(
+                    || knockouts_of(b, rules, sag, inset),
+                    || eroded_board(b, rules, sag, inset),
+                )
+            },
+            || knockout::anchors(b),
+        );
         let mut by_x: Vec<usize> = (0..knockouts.len()).collect();
-        by_x.sort_by(|&i, &j| {
+        by_x.sort_unstable_by(|&i, &j| {
             let (a, b) = (&knockouts[i].bbox, &knockouts[j].bbox);
             a.min.x.total_cmp(&b.min.x).then(i.cmp(&j))
         });
@@ -217,12 +174,76 @@ impl Obstacles {
             anchor_reach: anchors
                 .values()
                 .flatten()
-                .map(|a| a.radius)
+                .map(|a| a.bbox.max.x - a.bbox.min.x + a.radius)
                 .fold(0.0, f64::max),
             anchors,
             inset,
         }
     }
+}
+
+/// Every copper piece grown by its clearance ([`Knockout::ring`]) and by the opening's
+/// erosion besides ([`Knockout::grown`]), in board order; `sag` as in [`Obstacles::new`].
+fn knockouts_of(b: &Board, rules: &DesignRules, sag: f64, inset: f64) -> Vec<Knockout> {
+    let pieces = knockout::copper_pieces(b, sag);
+    // the two polygons each clearance radius grows a core by, made once per radius (a
+    // board has a handful of radii and tens of thousands of pieces)
+    let grow = GROWN_SAGITTA.min(inset / 2.0);
+    let discs: BTreeMap<u64, (knockout::Summand, knockout::Summand)> = (pieces.iter())
+        .map(|p| (p.radius + rules.clearance + EXTRA_CLEARANCE).to_bits())
+        .collect::<std::collections::BTreeSet<u64>>()
+        .into_iter()
+        .map(|bits| {
+            let r = f64::from_bits(bits);
+            let disc = knockout::disc(r, sag);
+            let grown = if inset > 0.0 {
+                knockout::grown_disc(r, sag, inset, grow)
+            } else {
+                disc.clone()
+            };
+            let ready = knockout::Summand::new;
+            (bits, (ready(&disc), ready(&grown)))
+        })
+        .collect();
+    pieces
+        .into_par_iter()
+        .map(|p| {
+            let r = p.radius + rules.clearance + EXTRA_CLEARANCE;
+            let (disc, grown_disc) = &discs[&r.to_bits()];
+            let core = crate::geom::convex_hull(p.core);
+            let ring = ring_of(&knockout::minkowski_with(&core, disc));
+            let grown = knockout::minkowski_with(&core, grown_disc);
+            Knockout {
+                layers: p.layers,
+                net: p.net,
+                bbox: Aabb::of(&grown),
+                ring,
+                grown: ring_of(&grown),
+            }
+        })
+        .collect()
+}
+
+/// The board (Edge.Cuts contours, even–odd) eroded by the copper-to-edge clearance and the
+/// opening's erosion, each part with its box.
+fn eroded_board(b: &Board, rules: &DesignRules, sag: f64, inset: f64) -> Vec<(Vec<Ring>, Aabb)> {
+    // Flattened slot arcs bulge into the slot by up to `sag`, and the erosion's round
+    // joins cut chords up to `EDGE_JOIN_SAGITTA` into the clearance: erode by both more.
+    let contours: Vec<Ring> = b
+        .edge_cuts
+        .iter()
+        .map(|c| ring_of(&knockout::flatten(c, sag)))
+        .collect();
+    let area = contours.overlay(&Vec::<Ring>::new(), OverlayRule::Subject, FillRule::EvenOdd);
+    let by = rules.edge_clearance + EXTRA_CLEARANCE + sag + EDGE_JOIN_SAGITTA + inset;
+    let step = 2.0 * (1.0 - EDGE_JOIN_SAGITTA / by).acos_det();
+    area.outline(&OutlineStyle::new(-by).line_join(LineJoin::Round(step)))
+        .into_iter()
+        .map(|s| {
+            let bb = bbox_of(&s[0]);
+            (s, bb)
+        })
+        .collect()
 }
 
 /// How deep inside a knockout a fill vertex must lie to count as intruding: far above the
@@ -249,51 +270,101 @@ fn reclip_intruders(thick: Shapes, near: &[&Knockout]) -> Shapes {
     out
 }
 
-/// The knockouts of one zone by 1 mm cells of their bounding boxes.
+/// The knockouts of one zone by square cells of their bounding boxes, over the box of all of
+/// them: one flat list of knockout indices, cell by cell (a zone's few hundred knockouts
+/// to thousands, looked up once for every vertex of its fill).
 struct KnockoutGrid {
-    cells: BTreeMap<(i64, i64), Vec<usize>>,
+    origin: DVec2,
+    /// Cells across and down.
+    nx: usize,
+    ny: usize,
+    /// Where each cell's indices start in `items` (`nx · ny + 1` entries).
+    start: Vec<u32>,
+    items: Vec<u32>,
 }
 
 impl KnockoutGrid {
-    const CELL: f64 = 1.0;
-
-    fn cell(p: DVec2) -> (i64, i64) {
-        (
-            (p.x / Self::CELL).floor() as i64,
-            (p.y / Self::CELL).floor() as i64,
-        )
-    }
+    const CELL: f64 = 0.5;
 
     fn new(near: &[&Knockout]) -> KnockoutGrid {
-        let mut cells: BTreeMap<(i64, i64), Vec<usize>> = BTreeMap::new();
-        for (i, k) in near.iter().enumerate() {
-            let (lo, hi) = (Self::cell(k.bbox.min), Self::cell(k.bbox.max));
-            for x in lo.0..=hi.0 {
-                for y in lo.1..=hi.1 {
-                    cells.entry((x, y)).or_default().push(i);
-                }
+        let Some(all) = near.iter().map(|k| k.bbox).reduce(|a, b| Aabb {
+            min: a.min.min(b.min),
+            max: a.max.max(b.max),
+        }) else {
+            return KnockoutGrid {
+                origin: DVec2::ZERO,
+                nx: 0,
+                ny: 0,
+                start: vec![0],
+                items: Vec::new(),
+            };
+        };
+        let origin = all.min;
+        let span = ((all.max - all.min) / Self::CELL).floor();
+        let (nx, ny) = (span.x as usize + 1, span.y as usize + 1);
+        let mut grid = KnockoutGrid {
+            origin,
+            nx,
+            ny,
+            start: vec![0; nx * ny + 1],
+            items: Vec::new(),
+        };
+        // counted, then placed: each cell's indices in knockout order
+        let spans: Vec<_> = (near.iter())
+            .map(|k| {
+                let (lo, hi) = (grid.cell(k.bbox.min), grid.cell(k.bbox.max));
+                (lo.unwrap_or((0, 0)), hi.unwrap_or((nx - 1, ny - 1)))
+            })
+            .collect();
+        let cells = |&(lo, hi): &((usize, usize), (usize, usize))| {
+            (lo.1..=hi.1).flat_map(move |y| (lo.0..=hi.0).map(move |x| y * nx + x))
+        };
+        for c in spans.iter().flat_map(cells) {
+            grid.start[c + 1] += 1;
+        }
+        for c in 0..nx * ny {
+            grid.start[c + 1] += grid.start[c];
+        }
+        let mut next = grid.start.clone();
+        grid.items = vec![0; grid.start[nx * ny] as usize];
+        for (i, span) in spans.iter().enumerate() {
+            for c in cells(span) {
+                grid.items[next[c] as usize] = i as u32;
+                next[c] += 1;
             }
         }
-        KnockoutGrid { cells }
+        grid
+    }
+
+    /// The cell of `p`, None outside the grid.
+    fn cell(&self, p: DVec2) -> Option<(usize, usize)> {
+        let q = ((p - self.origin) / Self::CELL).floor();
+        (q.x >= 0.0 && q.y >= 0.0 && (q.x as usize) < self.nx && (q.y as usize) < self.ny)
+            .then_some((q.x as usize, q.y as usize))
     }
 
     /// Whether `p` lies more than [`INTRUSION`] inside one of the (convex, counter-clockwise)
     /// knockout rings.
     fn intrudes(&self, near: &[&Knockout], p: DVec2) -> bool {
-        let Some(ks) = self.cells.get(&Self::cell(p)) else {
+        let Some((x, y)) = self.cell(p) else {
             return false;
         };
+        let c = y * self.nx + x;
+        let ks = &self.items[self.start[c] as usize..self.start[c + 1] as usize];
         ks.iter().any(|&i| {
-            let (r, bb) = (&near[i].ring, &near[i].bbox);
+            let (r, bb) = (&near[i as usize].ring, &near[i as usize].bbox);
             if p.cmplt(bb.min).any() || p.cmpgt(bb.max).any() {
                 return false;
             }
-            (0..r.len()).all(|j| {
-                let (a, b) = (r[j], r[(j + 1) % r.len()]);
+            // inside every edge's line by more than INTRUSION (compared squared)
+            let deep = |a: &[f64; 2], b: &[f64; 2]| {
                 let (a, b) = (DVec2::new(a[0], a[1]), DVec2::new(b[0], b[1]));
                 let e = b - a;
-                e.perp_dot(p - a) > INTRUSION * e.length()
-            })
+                let d = e.perp_dot(p - a);
+                d > 0.0 && d * d > INTRUSION * INTRUSION * e.length_squared()
+            };
+            r.windows(2).all(|w| deep(&w[0], &w[1]))
+                && r.last().zip(r.first()).is_some_and(|(a, b)| deep(a, b))
         })
     }
 }
@@ -427,23 +498,24 @@ fn fill_zone(z: &Zone, obs: &Obstacles, rules: &DesignRules) -> ZoneFill {
     let thick = reclip_intruders(thick, &near);
     // 4. islands
     let of_net: &[knockout::Anchor] = obs.anchors.get(&z.net).map_or(&[], |v| v);
-    let lo = of_net.partition_point(|a| a.at.x < zb.min.x - obs.anchor_reach);
-    let hi = of_net.partition_point(|a| a.at.x <= zb.max.x + obs.anchor_reach);
+    let lo = of_net.partition_point(|a| a.bbox.min.x < zb.min.x - obs.anchor_reach);
+    let hi = of_net.partition_point(|a| a.bbox.min.x <= zb.max.x + obs.anchor_reach);
     let anchors: Vec<&knockout::Anchor> = of_net[lo..hi]
         .iter()
         .filter(|a| a.layers.has(z.layer))
-        .filter(|a| zb.near_point(a.at, a.radius))
+        .filter(|a| zb.near(&a.bbox, a.radius))
         // beyond the zone's hull by more than its copper: it holds nothing here (the anchors
-        // of the neighbouring faces under the box would each cost two point tests per shape)
-        .filter(|a| !beyond_an_edge(&[[a.at.x, a.at.y]], &hull, a.radius))
+        // of the neighbouring faces under the box would each cost a test per shape)
+        .filter(|a| !beyond_an_edge(&[[a.a.x, a.a.y], [a.b.x, a.b.y]], &hull, a.radius))
         .collect();
     // an anchor outside a shape's box (grown by its copper) cannot hold it: the box test
     // first spares the point tests of a face's pour against the anchors of its neighbours
     let kept = thick.into_iter().filter(|s| {
         let bb = bbox_of(&s[0]);
         anchors.iter().any(|a| {
-            bb.near_point(a.at, a.radius)
-                && (shape_contains(s, a.at) || (a.radius > 0.0 && near_boundary(s, a.at, a.radius)))
+            bb.near(&a.bbox, a.radius)
+                && (shape_contains(s, a.a)
+                    || (a.radius > 0.0 && near_boundary(s, a.a, a.b, a.radius)))
         })
     });
     // 5. grid and fracture
@@ -519,22 +591,29 @@ fn to_grid(r: &Ring) -> Vec<fracture::P> {
     out
 }
 
-/// Even–odd point test over a shape's outer ring and holes.
-/// Whether `p` lies closer than `r` to an edge of the shape (copper of radius `r` around
-/// `p` overlaps it when `p` itself is outside).
-fn near_boundary(s: &[Ring], p: DVec2, r: f64) -> bool {
+/// Whether the segment `p`–`q` comes closer than `r` to an edge of the shape (copper of
+/// radius `r` around it overlaps the shape when `p` itself is outside).
+fn near_boundary(s: &[Ring], p: DVec2, q: DVec2, r: f64) -> bool {
+    let near = Aabb {
+        min: p.min(q) - DVec2::splat(r),
+        max: p.max(q) + DVec2::splat(r),
+    };
     s.iter().any(|ring| {
         let n = ring.len();
         (0..n).any(|i| {
             let a = DVec2::new(ring[i][0], ring[i][1]);
             let b = DVec2::new(ring[(i + 1) % n][0], ring[(i + 1) % n][1]);
-            let ab = b - a;
-            let t = ((p - a).dot(ab) / ab.length_squared().max(1e-30)).clamp(0.0, 1.0);
-            (a + ab * t).distance(p) < r
+            // an edge wholly beside the segment's grown box is farther than `r`
+            !(a.x.max(b.x) < near.min.x
+                || a.x.min(b.x) > near.max.x
+                || a.y.max(b.y) < near.min.y
+                || a.y.min(b.y) > near.max.y)
+                && crate::geom::segment_distance(p, q, a, b) < r
         })
     })
 }
 
+/// Even–odd point test over a shape's outer ring and holes.
 fn shape_contains(s: &[Ring], p: DVec2) -> bool {
     let mut inside = false;
     for r in s {
