@@ -433,7 +433,9 @@ pub(crate) fn anchors(b: &Board) -> BTreeMap<String, Vec<Anchor>> {
         }
     }
     for v in out.values_mut() {
-        v.sort_by(|a, b| a.bbox.min.x.total_cmp(&b.bbox.min.x));
+        // (the order among equal keys changes no answer: a zone asks whether any anchor
+        // holds a shape)
+        v.sort_unstable_by(|a, b| a.bbox.min.x.total_cmp(&b.bbox.min.x));
     }
     out
 }

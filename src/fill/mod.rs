@@ -113,7 +113,8 @@ struct Obstacles {
     /// The board (Edge.Cuts contours, even–odd) eroded by the copper-to-edge clearance and
     /// the opening's erosion: one erosion of the whole board instead of a grown band per edge
     /// segment in every zone.
-    board: Vec<(Vec<Ring>, Aabb)>,
+    /// Each part's rings with their boxes, the outer ring's first.
+    board: Vec<Vec<(Ring, Aabb)>>,
     /// Each zoned net's anchors, by x (a zone looks at the slice under its box).
     anchors: BTreeMap<String, Vec<knockout::Anchor>>,
     /// How far left of a box an anchor's box may start and its copper still reach into it:
@@ -225,8 +226,8 @@ fn knockouts_of(b: &Board, rules: &DesignRules, sag: f64, inset: f64) -> Vec<Kno
 }
 
 /// The board (Edge.Cuts contours, even–odd) eroded by the copper-to-edge clearance and the
-/// opening's erosion, each part with its box.
-fn eroded_board(b: &Board, rules: &DesignRules, sag: f64, inset: f64) -> Vec<(Vec<Ring>, Aabb)> {
+/// opening's erosion, each ring of each part with its box.
+fn eroded_board(b: &Board, rules: &DesignRules, sag: f64, inset: f64) -> Vec<Vec<(Ring, Aabb)>> {
     // Flattened slot arcs bulge into the slot by up to `sag`, and the erosion's round
     // joins cut chords up to `EDGE_JOIN_SAGITTA` into the clearance: erode by both more.
     let contours: Vec<Ring> = b
@@ -240,8 +241,12 @@ fn eroded_board(b: &Board, rules: &DesignRules, sag: f64, inset: f64) -> Vec<(Ve
     area.outline(&OutlineStyle::new(-by).line_join(LineJoin::Round(step)))
         .into_iter()
         .map(|s| {
-            let bb = bbox_of(&s[0]);
-            (s, bb)
+            (s.into_iter())
+                .map(|r| {
+                    let bb = bbox_of(&r);
+                    (r, bb)
+                })
+                .collect()
         })
         .collect()
 }
@@ -356,17 +361,45 @@ impl KnockoutGrid {
             if p.cmplt(bb.min).any() || p.cmpgt(bb.max).any() {
                 return false;
             }
-            // inside every edge's line by more than INTRUSION (compared squared)
-            let deep = |a: &[f64; 2], b: &[f64; 2]| {
-                let (a, b) = (DVec2::new(a[0], a[1]), DVec2::new(b[0], b[1]));
-                let e = b - a;
-                let d = e.perp_dot(p - a);
-                d > 0.0 && d * d > INTRUSION * INTRUSION * e.length_squared()
-            };
-            r.windows(2).all(|w| deep(&w[0], &w[1]))
-                && r.last().zip(r.first()).is_some_and(|(a, b)| deep(a, b))
+            deep_inside(r, p)
         })
     }
+}
+
+/// Whether `p` lies inside every edge's line of the convex counter-clockwise ring `r` by more
+/// than [`INTRUSION`].
+///
+/// Most points asked about lie on a knockout's boundary, which a walk round the edges finds
+/// only half way on average: the edge facing `p` is found first by bisecting the fan of
+/// diagonals from the first corner, and when `p` is not deep inside that one edge the answer
+/// is no. Only otherwise (`p` inside, rarely) are all edges tested. Either way the answer is
+/// the per-edge test's: a wrong wedge from rounding only changes which edge is tried first.
+fn deep_inside(r: &[[f64; 2]], p: DVec2) -> bool {
+    let n = r.len();
+    if n < 3 {
+        return false;
+    }
+    // (no `%` here: the remainder's division was a sixth of this test's time)
+    let at = |i: usize| DVec2::new(r[i][0], r[i][1]);
+    let deep = |i: usize| {
+        let (a, b) = (at(i), at(if i + 1 == n { 0 } else { i + 1 }));
+        let e = b - a;
+        let d = e.perp_dot(p - a);
+        d > 0.0 && d * d > INTRUSION * INTRUSION * e.length_squared()
+    };
+    // the wedge between diagonals 0–lo and 0–lo+1 that holds p's direction
+    let o = at(0);
+    let left = |i: usize| (at(i) - o).perp_dot(p - o) >= 0.0;
+    let (mut lo, mut hi) = (1, n - 1);
+    while hi - lo > 1 {
+        let mid = (lo + hi) / 2;
+        if left(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    deep(lo) && (0..n).all(deep)
 }
 
 /// Whether the points lie wholly outside one edge of the convex counter-clockwise `hull`,
@@ -381,6 +414,16 @@ fn beyond_an_edge(r: &[[f64; 2]], hull: &[DVec2], margin: f64) -> bool {
             r.iter()
                 .all(|p| e.perp_dot(DVec2::new(p[0], p[1]) - a) < -m)
         })
+}
+
+/// The four corners of a box.
+fn corners(b: &Aabb) -> [[f64; 2]; 4] {
+    [
+        [b.min.x, b.min.y],
+        [b.max.x, b.min.y],
+        [b.max.x, b.max.y],
+        [b.min.x, b.max.y],
+    ]
 }
 
 /// `r` cut to the box `w` (Sutherland–Hodgman, one side at a time). On a concave ring the
@@ -437,10 +480,13 @@ fn fill_zone(z: &Zone, obs: &Obstacles, rules: &DesignRules) -> ZoneFill {
         min: zb.min - DVec2::splat(1.0),
         max: zb.max + DVec2::splat(1.0),
     };
+    // (a ring wholly beside the window would be clipped away: the slots of the rest of the
+    // board are skipped unclipped)
     let board: Vec<Ring> = (obs.board.iter())
-        .filter(|(_, bb)| bb.near(&zb, 0.0))
-        .flat_map(|(s, _)| s.iter())
-        .map(|r| clip_to_box(r, &window))
+        .filter(|s| s[0].1.near(&zb, 0.0))
+        .flatten()
+        .filter(|(_, bb)| bb.near(&window, 0.0))
+        .map(|(r, _)| clip_to_box(r, &window))
         .filter(|r| r.len() >= 3)
         .collect();
     // 3a. the opening's erosion of the outline (the board's and the knockouts' are built in)
@@ -463,14 +509,22 @@ fn fill_zone(z: &Zone, obs: &Obstacles, rules: &DesignRules) -> ZoneFill {
     // the knockouts whose box starts within reach of the zone's, back in board order
     let lo = (obs.by_x).partition_point(|&i| obs.knockouts[i].bbox.min.x < zb.min.x - obs.widest);
     let hi = (obs.by_x).partition_point(|&i| obs.knockouts[i].bbox.min.x <= zb.max.x);
-    let mut under: Vec<usize> = obs.by_x[lo..hi].to_vec();
+    // (the column's few that pass the box tests sorted, not the whole column)
+    let mut under: Vec<usize> = (obs.by_x[lo..hi].iter().copied())
+        .filter(|&i| {
+            let k = &obs.knockouts[i];
+            k.bbox.near(&zb, 0.0) && k.layers.has(z.layer) && k.net != z.net
+        })
+        .collect();
     under.sort_unstable();
     let near: Vec<&Knockout> = (under.into_iter())
         .map(|i| &obs.knockouts[i])
-        .filter(|k| k.bbox.near(&zb, 0.0) && k.layers.has(z.layer) && k.net != z.net)
+        // the box's corners first: a knockout of a neighbouring face is usually beyond the
+        // hull's edge with them already (four points, not every corner of its ring)
+        .filter(|k| !beyond_an_edge(&corners(&k.bbox), &hull, 0.0))
         .filter(|k| !beyond_an_edge(&k.grown, &hull, 0.0))
         .collect();
-    let grown: Vec<Ring> = near.iter().map(|k| k.grown.clone()).collect();
+    let grown: Vec<&[[f64; 2]]> = near.iter().map(|k| k.grown.as_slice()).collect();
     // i_overlay's fragment solver finds the crossings of thousands of overlapping convex
     // polygons faster than the tree it picks by default (dome-081 small: fill 0.94 -> 0.85 s,
     // the same boards)
