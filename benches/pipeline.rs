@@ -196,7 +196,7 @@ fn whole_runs(shared: &std::path::Path) {
         }
     }
     println!(
-        "(seconds, medians of {RUNS} runs; verts: filled-polygon vertices as written; fill×: KiCad's fill time over ours)"
+        "(seconds, medians of {RUNS} runs; verts: filled-polygon vertices as written; fill×: KiCad's fill time over ours, each the median of {RUNS})"
     );
 }
 
@@ -235,21 +235,26 @@ fn kicad_python() -> Option<&'static str> {
     })
 }
 
-/// KiCad 9's `ZONE_FILLER` refilling `board` (seconds inside KiCad), saved beside it and its
-/// fill vertices counted as ours are.
+/// KiCad 9's `ZONE_FILLER` refilling `board` (the median seconds inside KiCad of [`RUNS`]
+/// fills, as ours is the median of as many runs: on a shared 2-core machine one run of either
+/// may be a fifth off), saved beside it and its fill vertices counted as ours are.
 fn kicad_fill(python: &str, board: &std::path::Path) -> (f64, usize) {
     let refilled = board.with_extension("kicad-refill.kicad_pcb");
     let script = "import sys, time, pcbnew\n\
         b = pcbnew.LoadBoard(sys.argv[1])\n\
-        t = time.perf_counter()\n\
-        pcbnew.ZONE_FILLER(b).Fill(b.Zones())\n\
-        print(time.perf_counter() - t)\n\
+        ts = []\n\
+        for _ in range(int(sys.argv[3])):\n\
+        \x20   t = time.perf_counter()\n\
+        \x20   pcbnew.ZONE_FILLER(b).Fill(b.Zones())\n\
+        \x20   ts.append(time.perf_counter() - t)\n\
+        print(sorted(ts)[len(ts) // 2])\n\
         pcbnew.SaveBoard(sys.argv[2], b)\n";
     let out = std::process::Command::new(python)
         .arg("-c")
         .arg(script)
         .arg(board)
         .arg(&refilled)
+        .arg(RUNS.to_string())
         .output()
         .expect("python3 runs");
     let secs = String::from_utf8_lossy(&out.stdout).trim().parse::<f64>();
