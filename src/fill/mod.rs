@@ -528,22 +528,33 @@ fn fill_zone(z: &Zone, obs: &Obstacles, rules: &DesignRules) -> ZoneFill {
     // i_overlay's fragment solver finds the crossings of thousands of overlapping convex
     // polygons faster than the tree it picks by default (dome-081 small: fill 0.94 -> 0.85 s,
     // the same boards)
-    let eroded = i_overlay::float::overlay::FloatOverlay::with_subj_and_clip_custom(
+    let mut cut = i_overlay::float::overlay::FloatOverlay::with_subj_and_clip_custom(
         &on_board,
         &grown,
         Default::default(),
         i_overlay::core::solver::Solver::FRAG,
-    )
-    .overlay(OverlayRule::Difference, FillRule::NonZero);
+    );
     // 3. minimum width: the dilation back rounds its arcs as coarsely as KiCad does
     // (`max_error`): inscribed chords only ever take copper away, and at an acute tip of a
     // pour the opening's tip moves by (radius error) / sin(half the tip angle), so fine arcs
     // here left tips up to 0.05 mm past KiCad's on the example board.
-    let thick = if inset > 0.0 && !eroded.is_empty() {
-        let back = 2.0 * (1.0 - rules.max_error.min(inset / 2.0) / inset).acos_det();
-        opening::dilate(&eroded, inset, back, corner_pull(rules, inset))
+    let thick = if inset > 0.0 {
+        // The dilation reads the eroded pour's rings one by one, never which outer ring a
+        // hole belongs to: the cut hands them over flat, without placing its hundreds of
+        // holes in their shapes (the same rings, each simplified as in shapes).
+        let mut eroded = i_overlay::i_shape::flat::float::FloatFlatContoursBuffer::default();
+        cut.overlay_into(OverlayRule::Difference, FillRule::NonZero, &mut eroded);
+        let rings: Vec<&[[f64; 2]]> = (eroded.ranges.iter())
+            .map(|r| &eroded.points[r.clone()])
+            .collect();
+        if rings.is_empty() {
+            Vec::new()
+        } else {
+            let back = 2.0 * (1.0 - rules.max_error.min(inset / 2.0) / inset).acos_det();
+            opening::dilate(&rings, inset, back, corner_pull(rules, inset))
+        }
     } else {
-        eroded
+        cut.overlay(OverlayRule::Difference, FillRule::NonZero)
     };
     // 3b. The dilation is not exact: on rare inputs (seen at clearances of 0.223–0.25 mm,
     // when the erosion was an offset) it grew the pour up to half the minimum width into a

@@ -28,13 +28,11 @@ use i_overlay::float::single::SingleFloatOverlay;
 
 use super::{Ring, Shapes};
 
-/// `eroded` (i_overlay's shapes: counter-clockwise outer ring first, clockwise holes) grown by
+/// `eroded` (rings as i_overlay makes them: outer rings counter-clockwise, holes clockwise) grown by
 /// `by`; arcs split into equal steps of at most `step` radians, their inner corners on an arc
 /// `pull` smaller (chords and pull only ever take copper away).
-pub(super) fn dilate(eroded: &Shapes, by: f64, step: f64, pull: f64) -> Shapes {
-    let raw: Vec<Ring> = eroded
-        .iter()
-        .flatten()
+pub(super) fn dilate(eroded: &[&[[f64; 2]]], by: f64, step: f64, pull: f64) -> Shapes {
+    let raw: Vec<Ring> = (eroded.iter())
         .filter_map(|r| raw_curve(r, by, step, pull))
         .collect();
     raw.overlay(
@@ -46,7 +44,7 @@ pub(super) fn dilate(eroded: &Shapes, by: f64, step: f64, pull: f64) -> Shapes {
 
 /// The raw offset curve of one ring (see the module doc); None for a ring of fewer than three
 /// distinct points.
-fn raw_curve(ring: &Ring, by: f64, step: f64, pull: f64) -> Option<Ring> {
+fn raw_curve(ring: &[[f64; 2]], by: f64, step: f64, pull: f64) -> Option<Ring> {
     let mut v: Vec<DVec2> = Vec::with_capacity(ring.len());
     for p in ring {
         let p = DVec2::new(p[0], p[1]);
@@ -168,7 +166,8 @@ mod tests {
         let eroded = cut.overlay(&island, OverlayRule::Union, FillRule::NonZero);
         assert!(eroded.len() >= 3, "{}", eroded.len());
         for (by, step) in [(0.2, 0.3), (0.099, 0.64), (0.5, 0.1)] {
-            let ours = dilate(&eroded, by, step, 0.0);
+            let rings: Vec<&[[f64; 2]]> = eroded.iter().flatten().map(|r| r.as_slice()).collect();
+            let ours = dilate(&rings, by, step, 0.0);
             let theirs = eroded.outline(&OutlineStyle::new(by).line_join(LineJoin::Round(step)));
             // the two split their arcs differently: each lies within the other grown by the
             // largest chord error
