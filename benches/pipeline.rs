@@ -125,8 +125,9 @@ fn main() {
 
 /// Runs of the whole command (`pcbend::run`, files written) per paper mesh and module:
 /// median seconds of each stage over `RUNS` runs, and the zone fill beside KiCad 9's own
-/// filler (`pcbnew.ZONE_FILLER`, timed inside KiCad's Python) refilling the same board, with
-/// both fills' polygon vertex counts. Skips KiCad's side when its Python module is missing.
+/// filler (`pcbnew.ZONE_FILLER`, timed inside KiCad's Python) refilling the same board (the
+/// median of as many fills, each after one of our runs), with both fills' polygon vertex
+/// counts. Skips KiCad's side when its Python module is missing.
 const RUNS: usize = 3;
 
 fn whole_runs(shared: &std::path::Path) {
@@ -163,17 +164,30 @@ fn whole_runs(shared: &std::path::Path) {
             let board = dir.join(format!("{m}.kicad_pcb"));
             let mut cfg = Config::new(path.clone(), board.clone());
             cfg.module = module.into();
-            let mut reps = Vec::new();
-            for _ in 0..RUNS {
-                reps.push(pcbend::run(&cfg).expect("the paper mesh runs"));
+            // ours and KiCad's in turn, so both are timed in the same minutes of a shared
+            // machine (its speed drifts by a fifth and more between minutes)
+            let mut reps = vec![pcbend::run(&cfg).expect("the paper mesh runs")];
+            let mut kicad = python.and_then(|py| KicadFiller::start(py, &board));
+            let mut ks = Vec::new();
+            for i in 0..RUNS {
+                if i > 0 {
+                    reps.push(pcbend::run(&cfg).expect("the paper mesh runs"));
+                }
+                if let Some(t) = kicad.as_mut().and_then(|k| k.fill()) {
+                    ks.push(t);
+                }
             }
             let med = |f: fn(&pcbend::Report) -> f64| median(reps.iter().map(f).collect());
             let leds = reps[0].leds.as_ref().map_or(0, |l| l.r#final);
             let text = std::fs::read_to_string(&board).expect("board written");
             let ours = fill_vertices(&text);
-            let (ks, kv) = match python {
-                Some(py) => kicad_fill(py, &board),
-                None => (f64::NAN, 0),
+            let kv = kicad
+                .and_then(|k| k.save())
+                .map_or(0, |t| fill_vertices(&t));
+            let ks = if ks.len() == RUNS {
+                median(ks)
+            } else {
+                f64::NAN
             };
             let fill = med(|r| r.seconds.fill);
             println!(
@@ -235,38 +249,73 @@ fn kicad_python() -> Option<&'static str> {
     })
 }
 
-/// KiCad 9's `ZONE_FILLER` refilling `board` (the median seconds inside KiCad of [`RUNS`]
-/// fills, as ours is the median of as many runs: on a shared 2-core machine one run of either
-/// may be a fifth off), saved beside it and its fill vertices counted as ours are.
-fn kicad_fill(python: &str, board: &std::path::Path) -> (f64, usize) {
-    let refilled = board.with_extension("kicad-refill.kicad_pcb");
-    let script = "import sys, time, pcbnew\n\
+/// KiCad 9's `ZONE_FILLER` in a Python of its own that keeps `board` loaded: each `fill`
+/// refills every zone and tells the seconds inside KiCad; `save` writes the refilled board
+/// beside it for its vertices, counted as ours are.
+struct KicadFiller {
+    child: std::process::Child,
+    out: std::io::BufReader<std::process::ChildStdout>,
+    refilled: PathBuf,
+}
+
+impl KicadFiller {
+    const SCRIPT: &str = "import sys, time, pcbnew\n\
         b = pcbnew.LoadBoard(sys.argv[1])\n\
-        ts = []\n\
-        for _ in range(int(sys.argv[3])):\n\
+        for line in sys.stdin:\n\
+        \x20   if line.strip() == 'save':\n\
+        \x20       pcbnew.SaveBoard(sys.argv[2], b)\n\
+        \x20       print('saved', flush=True)\n\
+        \x20       break\n\
         \x20   t = time.perf_counter()\n\
         \x20   pcbnew.ZONE_FILLER(b).Fill(b.Zones())\n\
-        \x20   ts.append(time.perf_counter() - t)\n\
-        print(sorted(ts)[len(ts) // 2])\n\
-        pcbnew.SaveBoard(sys.argv[2], b)\n";
-    let out = std::process::Command::new(python)
-        .arg("-c")
-        .arg(script)
-        .arg(board)
-        .arg(&refilled)
-        .arg(RUNS.to_string())
-        .output()
-        .expect("python3 runs");
-    let secs = String::from_utf8_lossy(&out.stdout).trim().parse::<f64>();
-    match (secs, std::fs::read_to_string(&refilled)) {
-        (Ok(t), Ok(text)) => (t, fill_vertices(&text)),
-        _ => {
-            eprintln!(
-                "(KiCad's filler failed: {})",
-                String::from_utf8_lossy(&out.stderr)
-            );
-            (f64::NAN, 0)
+        \x20   print(time.perf_counter() - t, flush=True)\n";
+
+    fn start(python: &str, board: &std::path::Path) -> Option<KicadFiller> {
+        use std::process::{Command, Stdio};
+        let refilled = board.with_extension("kicad-refill.kicad_pcb");
+        let mut child = Command::new(python)
+            .arg("-c")
+            .arg(Self::SCRIPT)
+            .arg(board)
+            .arg(&refilled)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .spawn()
+            .map_err(|e| eprintln!("(KiCad's filler did not start: {e})"))
+            .ok()?;
+        let out = std::io::BufReader::new(child.stdout.take()?);
+        Some(KicadFiller {
+            child,
+            out,
+            refilled,
+        })
+    }
+
+    /// One line to KiCad's Python, its one-line answer.
+    fn ask(&mut self, line: &str) -> Option<String> {
+        use std::io::{BufRead, Write};
+        let stdin = self.child.stdin.as_mut()?;
+        writeln!(stdin, "{line}").ok()?;
+        stdin.flush().ok()?;
+        let mut answer = String::new();
+        self.out.read_line(&mut answer).ok()?;
+        let answer = answer.trim().to_string();
+        if answer.is_empty() {
+            eprintln!("(KiCad's filler stopped answering)");
+            return None;
         }
+        Some(answer)
+    }
+
+    fn fill(&mut self) -> Option<f64> {
+        self.ask("fill")?.parse().ok()
+    }
+
+    /// The refilled board's text.
+    fn save(mut self) -> Option<String> {
+        self.ask("save")?;
+        let _ = self.child.wait();
+        std::fs::read_to_string(&self.refilled).ok()
     }
 }
 
