@@ -42,6 +42,7 @@ mod fmath;
 mod foldback;
 mod geom;
 mod gltf;
+mod grid;
 mod guide;
 mod hinge;
 mod kicad;

@@ -393,10 +393,7 @@ pub(crate) fn anchors(b: &Board) -> BTreeMap<String, Vec<Anchor>> {
     let zoned: std::collections::BTreeSet<&str> = b.zones.iter().map(|z| z.net.as_str()).collect();
     let mut out: BTreeMap<String, Vec<Anchor>> = BTreeMap::new();
     let mut push = |net: &str, layers: Layers, a: DVec2, b: DVec2, radius: f64| {
-        let bbox = Aabb {
-            min: a.min(b),
-            max: a.max(b),
-        };
+        let bbox = Aabb::of(&[a, b]);
         (out.entry(net.to_string()).or_default()).push(Anchor {
             layers,
             a,

@@ -275,88 +275,23 @@ fn reclip_intruders(thick: Shapes, near: &[&Knockout]) -> Shapes {
     out
 }
 
-/// The knockouts of one zone by square cells of their bounding boxes, over the box of all of
-/// them: one flat list of knockout indices, cell by cell (a zone's few hundred knockouts
-/// to thousands, looked up once for every vertex of its fill).
-struct KnockoutGrid {
-    origin: DVec2,
-    /// Cells across and down.
-    nx: usize,
-    ny: usize,
-    /// Where each cell's indices start in `items` (`nx · ny + 1` entries).
-    start: Vec<u32>,
-    items: Vec<u32>,
-}
+/// The knockouts of one zone binned by the cells of their bounding boxes (a zone's few
+/// hundred knockouts to thousands, looked up once for every vertex of its fill).
+struct KnockoutGrid(crate::grid::BoxGrid);
 
 impl KnockoutGrid {
+    /// The cells' side (mm): about a pad's clearance across.
     const CELL: f64 = 0.5;
 
     fn new(near: &[&Knockout]) -> KnockoutGrid {
-        let Some(all) = near.iter().map(|k| k.bbox).reduce(|a, b| Aabb {
-            min: a.min.min(b.min),
-            max: a.max.max(b.max),
-        }) else {
-            return KnockoutGrid {
-                origin: DVec2::ZERO,
-                nx: 0,
-                ny: 0,
-                start: vec![0],
-                items: Vec::new(),
-            };
-        };
-        let origin = all.min;
-        let span = ((all.max - all.min) / Self::CELL).floor();
-        let (nx, ny) = (span.x as usize + 1, span.y as usize + 1);
-        let mut grid = KnockoutGrid {
-            origin,
-            nx,
-            ny,
-            start: vec![0; nx * ny + 1],
-            items: Vec::new(),
-        };
-        // counted, then placed: each cell's indices in knockout order
-        let spans: Vec<_> = (near.iter())
-            .map(|k| {
-                let (lo, hi) = (grid.cell(k.bbox.min), grid.cell(k.bbox.max));
-                (lo.unwrap_or((0, 0)), hi.unwrap_or((nx - 1, ny - 1)))
-            })
-            .collect();
-        let cells = |&(lo, hi): &((usize, usize), (usize, usize))| {
-            (lo.1..=hi.1).flat_map(move |y| (lo.0..=hi.0).map(move |x| y * nx + x))
-        };
-        for c in spans.iter().flat_map(cells) {
-            grid.start[c + 1] += 1;
-        }
-        for c in 0..nx * ny {
-            grid.start[c + 1] += grid.start[c];
-        }
-        let mut next = grid.start.clone();
-        grid.items = vec![0; grid.start[nx * ny] as usize];
-        for (i, span) in spans.iter().enumerate() {
-            for c in cells(span) {
-                grid.items[next[c] as usize] = i as u32;
-                next[c] += 1;
-            }
-        }
-        grid
-    }
-
-    /// The cell of `p`, None outside the grid.
-    fn cell(&self, p: DVec2) -> Option<(usize, usize)> {
-        let q = ((p - self.origin) / Self::CELL).floor();
-        (q.x >= 0.0 && q.y >= 0.0 && (q.x as usize) < self.nx && (q.y as usize) < self.ny)
-            .then_some((q.x as usize, q.y as usize))
+        let boxes: Vec<Aabb> = near.iter().map(|k| k.bbox).collect();
+        KnockoutGrid(crate::grid::BoxGrid::with_cell(&boxes, 0.0, Self::CELL))
     }
 
     /// Whether `p` lies more than [`INTRUSION`] inside one of the (convex, counter-clockwise)
     /// knockout rings.
     fn intrudes(&self, near: &[&Knockout], p: DVec2) -> bool {
-        let Some((x, y)) = self.cell(p) else {
-            return false;
-        };
-        let c = y * self.nx + x;
-        let ks = &self.items[self.start[c] as usize..self.start[c + 1] as usize];
-        ks.iter().any(|&i| {
+        self.0.at_point(p).iter().any(|&i| {
             let (r, bb) = (&near[i as usize].ring, &near[i as usize].bbox);
             if p.cmplt(bb.min).any() || p.cmpgt(bb.max).any() {
                 return false;
@@ -659,21 +594,14 @@ fn to_grid(r: &Ring) -> Vec<fracture::P> {
 /// Whether the segment `p`–`q` comes closer than `r` to an edge of the shape (copper of
 /// radius `r` around it overlaps the shape when `p` itself is outside).
 fn near_boundary(s: &[Ring], p: DVec2, q: DVec2, r: f64) -> bool {
-    let near = Aabb {
-        min: p.min(q) - DVec2::splat(r),
-        max: p.max(q) + DVec2::splat(r),
-    };
+    let seg = Aabb::of(&[p, q]);
     s.iter().any(|ring| {
         let n = ring.len();
         (0..n).any(|i| {
             let a = DVec2::new(ring[i][0], ring[i][1]);
             let b = DVec2::new(ring[(i + 1) % n][0], ring[(i + 1) % n][1]);
-            // an edge wholly beside the segment's grown box is farther than `r`
-            !(a.x.max(b.x) < near.min.x
-                || a.x.min(b.x) > near.max.x
-                || a.y.max(b.y) < near.min.y
-                || a.y.min(b.y) > near.max.y)
-                && crate::geom::segment_distance(p, q, a, b) < r
+            // an edge whose box is farther than `r` from the segment's is farther than `r`
+            Aabb::of(&[a, b]).near(&seg, r) && crate::geom::segment_distance(p, q, a, b) < r
         })
     })
 }

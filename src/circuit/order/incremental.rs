@@ -32,6 +32,7 @@ use glam::DVec2;
 
 use super::{Copper, Item, Link, OrderProblem, Score};
 use crate::geom::{Aabb, point_segment_distance};
+use crate::grid::BoxGrid as Grid;
 
 /// No link built yet / a link not in the current tour.
 const NONE: u32 = u32::MAX;
@@ -47,84 +48,6 @@ struct CachedLink {
     /// The modules whose vias it passes too near, with its copper term against them
     /// unflipped and flipped (modules with neither left out).
     mods: Vec<(usize, usize, usize)>,
-}
-
-/// Boxes binned by the cells they meet: the current tour's links (by their boxes, to find
-/// the ones near a new link) and the modules' centres (as points, which no move shifts).
-#[derive(Default)]
-struct Grid {
-    min: DVec2,
-    cell: f64,
-    nx: usize,
-    ny: usize,
-    /// Per cell, the indices of the boxes (grown by `grow` at build) that meet it.
-    cells: Vec<Vec<u32>>,
-}
-
-impl Grid {
-    /// The boxes grown by `grow`, in cells sized for about one box each.
-    fn build(boxes: &[Aabb], grow: f64) -> Grid {
-        let Some(all) = boxes.iter().copied().reduce(Aabb::union) else {
-            return Grid::default();
-        };
-        let ext = all.max - all.min + DVec2::splat(2.0 * grow);
-        let cell = ((ext.x * ext.y) / boxes.len() as f64).sqrt().max(0.5);
-        Grid::with_cell(boxes, grow, cell)
-    }
-
-    /// The boxes grown by `grow`, in cells of side `cell` (empty without boxes).
-    fn with_cell(boxes: &[Aabb], grow: f64, cell: f64) -> Grid {
-        let Some(all) = boxes.iter().copied().reduce(Aabb::union) else {
-            return Grid::default();
-        };
-        let ext = all.max - all.min + DVec2::splat(2.0 * grow);
-        let min = all.min - DVec2::splat(grow);
-        let nx = ((ext.x / cell) as usize + 1).min(256);
-        let ny = ((ext.y / cell) as usize + 1).min(256);
-        let mut g = Grid {
-            min,
-            cell,
-            nx,
-            ny,
-            cells: vec![Vec::new(); nx * ny],
-        };
-        for (k, bb) in boxes.iter().enumerate() {
-            let (x0, x1, y0, y1) = g.range(bb, grow);
-            for y in y0..=y1 {
-                for x in x0..=x1 {
-                    g.cells[y * nx + x].push(k as u32);
-                }
-            }
-        }
-        g
-    }
-
-    /// The cells a box grown by `grow` meets, clamped to the grid (so never too few).
-    fn range(&self, bb: &Aabb, grow: f64) -> (usize, usize, usize, usize) {
-        let at = |v: f64, lo: f64, n: usize| (((v - lo) / self.cell).max(0.0) as usize).min(n - 1);
-        (
-            at(bb.min.x - grow, self.min.x, self.nx),
-            at(bb.max.x + grow, self.min.x, self.nx),
-            at(bb.min.y - grow, self.min.y, self.ny),
-            at(bb.max.y + grow, self.min.y, self.ny),
-        )
-    }
-
-    /// Calls `f` with every entry of the cells a box grown by `grow` meets (an entry once
-    /// per cell it is in: once each for points).
-    fn each(&self, bb: &Aabb, grow: f64, mut f: impl FnMut(usize)) {
-        if self.cells.is_empty() {
-            return;
-        }
-        let (x0, x1, y0, y1) = self.range(bb, grow);
-        for y in y0..=y1 {
-            for x in x0..=x1 {
-                self.cells[y * self.nx + x]
-                    .iter()
-                    .for_each(|&i| f(i as usize));
-            }
-        }
-    }
 }
 
 /// The score of the current tour, split into its terms, and the means to score a candidate
@@ -348,7 +271,7 @@ impl<'p, 'a> Incremental<'p, 'a> {
 
     /// Calls `f` once for each current position whose link's box may be near `bb`.
     fn for_near(&mut self, bb: Aabb, mut f: impl FnMut(&Self, usize)) {
-        if self.grid.cells.is_empty() {
+        if self.grid.is_empty() {
             return;
         }
         self.stamp_now = self.stamp_now.wrapping_add(1);
@@ -359,7 +282,7 @@ impl<'p, 'a> Incremental<'p, 'a> {
         let (x0, x1, y0, y1) = self.grid.range(&bb, self.min_tt / 2.0);
         for y in y0..=y1 {
             for x in x0..=x1 {
-                for &k in &self.grid.cells[y * self.grid.nx + x] {
+                for &k in self.grid.cell(x, y) {
                     if self.stamp[k as usize] != self.stamp_now {
                         self.stamp[k as usize] = self.stamp_now;
                         f(self, k as usize);
