@@ -1,5 +1,5 @@
 //! Boxes binned by the uniform cells they meet: the repair phase's links and modules
-//! ([`crate::circuit::order`]), a zone's clearances in the fill's reclip ([`crate::fill`]).
+//! ([`crate::circuit::order`]).
 //! Each cell lists the boxes in the order given, so a walk over a cell is deterministic.
 
 use glam::DVec2;
@@ -89,15 +89,5 @@ impl BoxGrid {
     /// The entries of cell (`x`, `y`), as [`Self::range`] numbers the cells.
     pub(crate) fn cell(&self, x: usize, y: usize) -> &[u32] {
         &self.cells[y * self.nx + x]
-    }
-
-    /// The entries of the cell holding `p` (clamped to the grid: a point beyond it gets the
-    /// edge cell's, never fewer boxes than can hold it).
-    pub(crate) fn at_point(&self, p: DVec2) -> &[u32] {
-        if self.cells.is_empty() {
-            return &[];
-        }
-        let (x, _, y, _) = self.range(&Aabb { min: p, max: p }, 0.0);
-        self.cell(x, y)
     }
 }

@@ -46,8 +46,8 @@ pub(crate) fn disc(r: f64, max_error: f64) -> Vec<DVec2> {
 /// [`minkowski`] sums: its lowest corner first, and its edges. A board's tens of thousands of
 /// knockouts grow their cores by a handful of discs.
 pub(crate) struct Summand {
-    pts: Vec<DVec2>,
-    edges: Vec<DVec2>,
+    pub(super) pts: Vec<DVec2>,
+    pub(super) edges: Vec<DVec2>,
 }
 
 impl Summand {
@@ -84,32 +84,34 @@ pub(crate) fn minkowski(a: &[DVec2], b: &[DVec2]) -> Vec<DVec2> {
     minkowski_with(a, &Summand::new(b))
 }
 
+/// The order of edge directions round a convex polygon from its lowest corner, from angle 0
+/// up to 2π: by half-turn (upper first), then by the cross product (parallel, `Equal`, within
+/// 1e-12 of the lengths' product, compared squared: no square roots in the merge).
+pub(crate) fn edge_order(u: DVec2, v: DVec2) -> std::cmp::Ordering {
+    use std::cmp::Ordering::*;
+    let upper = |u: DVec2| u.y > 0.0 || (u.y == 0.0 && u.x > 0.0);
+    match (upper(u), upper(v)) {
+        (true, false) => Less,
+        (false, true) => Greater,
+        _ => {
+            let c = u.perp_dot(v);
+            if c * c <= 1e-24 * u.length_squared() * v.length_squared() {
+                Equal
+            } else if c > 0.0 {
+                Less
+            } else {
+                Greater
+            }
+        }
+    }
+}
+
 /// [`minkowski`] with its second term made ready.
 pub(crate) fn minkowski_with(a: &[DVec2], b: &Summand) -> Vec<DVec2> {
     if a.is_empty() || b.pts.is_empty() {
         return Vec::new();
     }
-    // From the lowest vertex the edge directions turn once round, from angle 0 up to 2π:
-    // order them by half-turn (upper first), then by the cross product (parallel within
-    // 1e-12 of the lengths' product, compared squared: no square roots in the merge).
-    let upper = |u: DVec2| u.y > 0.0 || (u.y == 0.0 && u.x > 0.0);
-    let cmp = |u: DVec2, v: DVec2| -> std::cmp::Ordering {
-        use std::cmp::Ordering::*;
-        match (upper(u), upper(v)) {
-            (true, false) => Less,
-            (false, true) => Greater,
-            _ => {
-                let c = u.perp_dot(v);
-                if c * c <= 1e-24 * u.length_squared() * v.length_squared() {
-                    Equal
-                } else if c > 0.0 {
-                    Less
-                } else {
-                    Greater
-                }
-            }
-        }
-    };
+    let cmp = edge_order;
     let a = lowest_first(a);
     let ea = edges_of(&a);
     let (b, eb) = (&b.pts, &b.edges);

@@ -15,7 +15,14 @@
 //!    eroding `outline ∩ board − ∪ knockouts` by `h` is `erode(outline) ∩ erode(board) −
 //!    ∪ (knockout ⊕ disc h)`, exactly, and each knockout grown by `h` is again a convex
 //!    polygon ([`knockout::grown_disc`]) whose edges, moved back by `h`, are the knockout's:
-//!    the opening gives every lone clearance hole back vertex for vertex, as KiCad's does;
+//!    the opening gives every lone clearance hole back vertex for vertex, as KiCad's does.
+//!    A track's segments enter the cut as one curve ([`convolution`]), not one polygon each.
+//!    Every approximation here only takes copper away: the outline's and board's erosions
+//!    reach their arcs' sagitta further in, the grown clearances' corners stand outside the
+//!    exact ones, and the dilation's arcs are inscribed chords pulled in
+//!    ([`opening::dilate`]), so the pour never comes back into a clearance and is not
+//!    clipped again (a reclip that did so for the offset erosion this replaced found nothing
+//!    to clip on any test or paper board, and `kicad-cli` DRC checks every one);
 //! 4. islands holding no pad, via or track of the zone's net removed (KiCad's default
 //!    "remove islands: always");
 //! 5. rounded to the 1 nm grid and fractured ([`fracture`]).
@@ -25,6 +32,7 @@
 //! computation is sequential, so the output does not depend on the thread count.
 
 use crate::fmath::Det as _;
+mod convolution;
 pub(crate) mod fracture;
 pub(crate) mod knockout;
 mod opening;
@@ -91,13 +99,15 @@ fn corner_pull(rules: &DesignRules, inset: f64) -> f64 {
 type Ring = Vec<[f64; 2]>;
 type Shapes = Vec<Vec<Ring>>;
 
-/// A grown piece of copper: the polygon the pour of another net keeps out of, with its box.
+/// A grown piece of copper, or a whole track: what the pour of another net keeps out of,
+/// grown by the opening's erosion besides, with its box.
 struct Knockout {
     layers: Layers,
     net: String,
-    ring: Ring,
-    /// `ring` grown by the opening's erosion ([`knockout::grown_disc`]); `ring` itself when
-    /// the rules ask for no minimum width.
+    /// The copper grown by its clearance and the opening's erosion
+    /// ([`knockout::grown_disc`]), or by the clearance alone when the rules ask for no
+    /// minimum width: a convex ring, or a track's [`convolution`] curve (counter-clockwise,
+    /// its positive winding number marking the knockout).
     grown: Ring,
     /// The box of `grown`.
     bbox: Aabb,
@@ -183,42 +193,49 @@ impl Obstacles {
     }
 }
 
-/// Every copper piece grown by its clearance ([`Knockout::ring`]) and by the opening's
-/// erosion besides ([`Knockout::grown`]), in board order; `sag` as in [`Obstacles::new`].
+/// Every copper piece grown by its clearance and by the opening's erosion besides, in board
+/// order, a track's segments together as one curve ([`convolution`]); `sag` as in
+/// [`Obstacles::new`].
 fn knockouts_of(b: &Board, rules: &DesignRules, sag: f64, inset: f64) -> Vec<Knockout> {
     let pieces = knockout::copper_pieces(b, sag);
-    // the two polygons each clearance radius grows a core by, made once per radius (a
-    // board has a handful of radii and tens of thousands of pieces)
+    // the polygon each clearance radius grows a core by, made once per radius (a board has
+    // a handful of radii and tens of thousands of pieces)
     let grow = GROWN_SAGITTA.min(inset / 2.0);
-    let discs: BTreeMap<u64, (knockout::Summand, knockout::Summand)> = (pieces.iter())
+    let discs: BTreeMap<u64, knockout::Summand> = (pieces.iter())
         .map(|p| (p.radius + rules.clearance + EXTRA_CLEARANCE).to_bits())
         .collect::<std::collections::BTreeSet<u64>>()
         .into_iter()
         .map(|bits| {
             let r = f64::from_bits(bits);
-            let disc = knockout::disc(r, sag);
             let grown = if inset > 0.0 {
                 knockout::grown_disc(r, sag, inset, grow)
             } else {
-                disc.clone()
+                knockout::disc(r, sag)
             };
-            let ready = knockout::Summand::new;
-            (bits, (ready(&disc), ready(&grown)))
+            (bits, knockout::Summand::new(&grown))
         })
         .collect();
-    pieces
+    // a track's segments are consecutive pieces
+    let items: Vec<&[knockout::CopperPiece]> = pieces
+        .chunk_by(|a, b| a.track.is_some() && a.track == b.track)
+        .collect();
+    items
         .into_par_iter()
-        .map(|p| {
-            let r = p.radius + rules.clearance + EXTRA_CLEARANCE;
-            let (disc, grown_disc) = &discs[&r.to_bits()];
-            let core = crate::geom::convex_hull(p.core);
-            let ring = ring_of(&knockout::minkowski_with(&core, disc));
-            let grown = knockout::minkowski_with(&core, grown_disc);
+        .map(|run| {
+            let p = &run[0];
+            let d = &discs[&(p.radius + rules.clearance + EXTRA_CLEARANCE).to_bits()];
+            let grown = if run.len() > 1 {
+                let line: Vec<DVec2> = std::iter::once(p.core[0])
+                    .chain(run.iter().map(|s| s.core[1]))
+                    .collect();
+                convolution::polyline_sum(&line, d)
+            } else {
+                knockout::minkowski_with(&crate::geom::convex_hull(p.core.clone()), d)
+            };
             Knockout {
                 layers: p.layers,
-                net: p.net,
+                net: p.net.clone(),
                 bbox: Aabb::of(&grown),
-                ring,
                 grown: ring_of(&grown),
             }
         })
@@ -249,92 +266,6 @@ fn eroded_board(b: &Board, rules: &DesignRules, sag: f64, inset: f64) -> Vec<Vec
                 .collect()
         })
         .collect()
-}
-
-/// How deep inside a knockout a fill vertex must lie to count as intruding: far above the
-/// nm rounding of coordinates on a shared boundary, far below any clearance.
-const INTRUSION: f64 = 1e-4;
-
-/// The shapes of `thick` that intrude into a knockout of `near` (convex rings), clipped by
-/// those knockouts again; the rest unchanged, in order.
-fn reclip_intruders(thick: Shapes, near: &[&Knockout]) -> Shapes {
-    let grid = KnockoutGrid::new(near);
-    let mut out = Vec::with_capacity(thick.len());
-    // the clip, made only for a zone that needs it (almost none does)
-    let mut cut: Option<Vec<Ring>> = None;
-    for s in thick {
-        let intrudes = (s.iter().flatten()).any(|p| grid.intrudes(near, DVec2::new(p[0], p[1])));
-        if intrudes {
-            let cut = cut.get_or_insert_with(|| near.iter().map(|k| k.ring.clone()).collect());
-            let one: Shapes = vec![s];
-            out.extend(one.overlay(&*cut, OverlayRule::Difference, FillRule::NonZero));
-        } else {
-            out.push(s);
-        }
-    }
-    out
-}
-
-/// The knockouts of one zone binned by the cells of their bounding boxes (a zone's few
-/// hundred knockouts to thousands, looked up once for every vertex of its fill).
-struct KnockoutGrid(crate::grid::BoxGrid);
-
-impl KnockoutGrid {
-    /// The cells' side (mm): about a pad's clearance across.
-    const CELL: f64 = 0.5;
-
-    fn new(near: &[&Knockout]) -> KnockoutGrid {
-        let boxes: Vec<Aabb> = near.iter().map(|k| k.bbox).collect();
-        KnockoutGrid(crate::grid::BoxGrid::with_cell(&boxes, 0.0, Self::CELL))
-    }
-
-    /// Whether `p` lies more than [`INTRUSION`] inside one of the (convex, counter-clockwise)
-    /// knockout rings.
-    fn intrudes(&self, near: &[&Knockout], p: DVec2) -> bool {
-        self.0.at_point(p).iter().any(|&i| {
-            let (r, bb) = (&near[i as usize].ring, &near[i as usize].bbox);
-            if p.cmplt(bb.min).any() || p.cmpgt(bb.max).any() {
-                return false;
-            }
-            deep_inside(r, p)
-        })
-    }
-}
-
-/// Whether `p` lies inside every edge's line of the convex counter-clockwise ring `r` by more
-/// than [`INTRUSION`].
-///
-/// Most points asked about lie on a knockout's boundary, which a walk round the edges finds
-/// only half way on average: the edge facing `p` is found first by bisecting the fan of
-/// diagonals from the first corner, and when `p` is not deep inside that one edge the answer
-/// is no. Only otherwise (`p` inside, rarely) are all edges tested. Either way the answer is
-/// the per-edge test's: a wrong wedge from rounding only changes which edge is tried first.
-fn deep_inside(r: &[[f64; 2]], p: DVec2) -> bool {
-    let n = r.len();
-    if n < 3 {
-        return false;
-    }
-    // (no `%` here: the remainder's division was a sixth of this test's time)
-    let at = |i: usize| DVec2::new(r[i][0], r[i][1]);
-    let deep = |i: usize| {
-        let (a, b) = (at(i), at(if i + 1 == n { 0 } else { i + 1 }));
-        let e = b - a;
-        let d = e.perp_dot(p - a);
-        d > 0.0 && d * d > INTRUSION * INTRUSION * e.length_squared()
-    };
-    // the wedge between diagonals 0–lo and 0–lo+1 that holds p's direction
-    let o = at(0);
-    let left = |i: usize| (at(i) - o).perp_dot(p - o) >= 0.0;
-    let (mut lo, mut hi) = (1, n - 1);
-    while hi - lo > 1 {
-        let mid = (lo + hi) / 2;
-        if left(mid) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    deep(lo) && (0..n).all(deep)
 }
 
 /// Whether the points lie wholly outside one edge of the convex counter-clockwise `hull`,
@@ -491,11 +422,6 @@ fn fill_zone(z: &Zone, obs: &Obstacles, rules: &DesignRules) -> ZoneFill {
     } else {
         cut.overlay(OverlayRule::Difference, FillRule::NonZero)
     };
-    // 3b. The dilation is not exact: on rare inputs (seen at clearances of 0.223–0.25 mm,
-    // when the erosion was an offset) it grew the pour up to half the minimum width into a
-    // knockout. A shape with a vertex inside a knockout is clipped by the knockouts once
-    // more; the others are kept as they are.
-    let thick = reclip_intruders(thick, &near);
     // 4. islands
     let of_net: &[knockout::Anchor] = obs.anchors.get(&z.net).map_or(&[], |v| v);
     let lo = of_net.partition_point(|a| a.bbox.min.x < zb.min.x - obs.anchor_reach);
