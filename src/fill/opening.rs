@@ -24,7 +24,6 @@ use std::f64::consts::FRAC_PI_2;
 use glam::DVec2;
 use i_overlay::core::fill_rule::FillRule;
 use i_overlay::core::overlay_rule::OverlayRule;
-use i_overlay::float::single::SingleFloatOverlay;
 
 use super::{Ring, Shapes};
 
@@ -35,11 +34,14 @@ pub(super) fn dilate(eroded: &[&[[f64; 2]]], by: f64, step: f64, pull: f64) -> S
     let raw: Vec<Ring> = (eroded.iter())
         .filter_map(|r| raw_curve(r, by, step, pull))
         .collect();
-    raw.overlay(
-        &Vec::<Ring>::new(),
-        OverlayRule::Subject,
-        FillRule::Positive,
+    // i_overlay's fragment solver, as for the cut: a ninth fewer instructions than the tree
+    // it picks by default for this many segments (callgrind, star-024 small), the same rings
+    i_overlay::float::overlay::FloatOverlay::with_subj_custom(
+        &raw,
+        Default::default(),
+        i_overlay::core::solver::Solver::FRAG,
     )
+    .overlay(OverlayRule::Subject, FillRule::Positive)
 }
 
 /// The raw offset curve of one ring (see the module doc); None for a ring of fewer than three
@@ -114,6 +116,7 @@ fn raw_curve(ring: &[[f64; 2]], by: f64, step: f64, pull: f64) -> Option<Ring> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use i_overlay::float::single::SingleFloatOverlay;
     use i_overlay::mesh::float::outline::offset::OutlineOffset;
     use i_overlay::mesh::float::style::{LineJoin, OutlineStyle};
 
