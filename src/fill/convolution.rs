@@ -118,22 +118,7 @@ mod tests {
     use i_overlay::core::overlay_rule::OverlayRule;
     use i_overlay::float::single::SingleFloatOverlay;
 
-    type Ring = Vec<[f64; 2]>;
-
-    fn ring(p: &[DVec2]) -> Ring {
-        p.iter().map(|q| [q.x, q.y]).collect()
-    }
-
-    fn area(s: &[Vec<Ring>]) -> f64 {
-        let a = |r: &Ring| {
-            let n = r.len();
-            (0..n)
-                .map(|i| r[i][0] * r[(i + 1) % n][1] - r[(i + 1) % n][0] * r[i][1])
-                .sum::<f64>()
-                / 2.0
-        };
-        s.iter().flatten().map(a).sum()
-    }
+    use super::super::{Ring, ring_of as ring, shapes_area as area};
 
     /// The area where the curve and the union of the segments' sums differ (either way).
     fn mismatch(pts: &[DVec2], d: &[DVec2]) -> (f64, f64) {

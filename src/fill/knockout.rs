@@ -111,7 +111,6 @@ pub(crate) fn minkowski_with(a: &[DVec2], b: &Summand) -> Vec<DVec2> {
     if a.is_empty() || b.pts.is_empty() {
         return Vec::new();
     }
-    let cmp = edge_order;
     let a = lowest_first(a);
     let ea = edges_of(&a);
     let (b, eb) = (&b.pts, &b.edges);
@@ -120,7 +119,7 @@ pub(crate) fn minkowski_with(a: &[DVec2], b: &Summand) -> Vec<DVec2> {
     out.push(a[0] + b[0]);
     while i < ea.len() || j < eb.len() {
         let order = match (ea.get(i), eb.get(j)) {
-            (Some(&u), Some(&v)) => cmp(u, v),
+            (Some(&u), Some(&v)) => edge_order(u, v),
             (Some(_), None) => std::cmp::Ordering::Less,
             _ => std::cmp::Ordering::Greater,
         };

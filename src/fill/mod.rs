@@ -140,6 +140,20 @@ fn opening_inset(rules: &DesignRules) -> f64 {
     (rules.zone_min_thickness / 2.0 - MIN_THICKNESS_EPSILON).max(0.0)
 }
 
+/// The signed area of shapes (outer rings counter-clockwise, holes clockwise): the tests'
+/// measure of a boolean's answer.
+#[cfg(test)]
+fn shapes_area(s: &[Vec<Ring>]) -> f64 {
+    let ring = |r: &Ring| {
+        let n = r.len();
+        (0..n)
+            .map(|i| r[i][0] * r[(i + 1) % n][1] - r[(i + 1) % n][0] * r[i][1])
+            .sum::<f64>()
+            / 2.0
+    };
+    s.iter().flatten().map(ring).sum()
+}
+
 fn ring_of(pts: &[DVec2]) -> Ring {
     pts.iter().map(|p| [p.x, p.y]).collect()
 }

@@ -115,21 +115,11 @@ fn raw_curve(ring: &[[f64; 2]], by: f64, step: f64, pull: f64) -> Option<Ring> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::shapes_area as area;
     use super::*;
     use i_overlay::float::single::SingleFloatOverlay;
     use i_overlay::mesh::float::outline::offset::OutlineOffset;
     use i_overlay::mesh::float::style::{LineJoin, OutlineStyle};
-
-    fn area(s: &Shapes) -> f64 {
-        let ring = |r: &Ring| {
-            let n = r.len();
-            (0..n)
-                .map(|i| r[i][0] * r[(i + 1) % n][1] - r[(i + 1) % n][0] * r[i][1])
-                .sum::<f64>()
-                / 2.0
-        };
-        s.iter().flatten().map(ring).sum()
-    }
 
     fn square(c: [f64; 2], h: f64) -> Ring {
         vec![
