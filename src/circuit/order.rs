@@ -630,14 +630,12 @@ fn local_search(
             if !focus[i] {
                 continue;
             }
-            if let Item::Mod(m, f) = tour[i] {
+            if let Item::Mod(m, f) = tour[i]
+                && eval.move_score(i, i, !f, &cur).is_some()
+            {
                 tour[i] = Item::Mod(m, !f);
-                if eval.score_if_better(tour, &cur).is_some() {
-                    cur = eval.accept(tour);
-                    improved = true;
-                } else {
-                    tour[i] = Item::Mod(m, f);
-                }
+                cur = eval.accept(tour);
+                improved = true;
             }
         }
         // 2-opt on runs without terminals
@@ -673,49 +671,48 @@ fn local_search(
             }
             let Item::Mod(m, f) = tour[i] else { continue };
             let mut best: Option<(Score, usize, bool)> = None;
-            let here = tour[i];
-            tour.remove(i);
-            // the nearest insertion points only (by the module's distance to the link)
-            let mut cands: Vec<usize> = (1..=tour.len()).collect();
-            if cands.len() > OR_OPT_NEAREST {
-                let c = match here {
-                    Item::Mod(mm, _) => Some(mm),
-                    _ => None,
-                };
-                if let (Some(mm), Some(pp)) = (c, geom_of) {
-                    let cm = pp.mods[mm].centre;
-                    cands.sort_by(|&a, &b| {
-                        let da = (pp.exit_of(tour[a - 1]) - cm).length();
-                        let db = (pp.exit_of(tour[b - 1]) - cm).length();
-                        da.total_cmp(&db).then(a.cmp(&b))
-                    });
-                    cands.truncate(OR_OPT_NEAREST);
-                }
-            }
-            for pos in cands {
+            for pos in insertion_points(tour, i, geom_of.map(|p| (p, p.mods[m].centre))) {
                 for nf in [f, !f] {
-                    tour.insert(pos, Item::Mod(m, nf));
                     // better than the best so far is better than the current tour too
                     let bound = best.as_ref().map_or(cur, |b| b.0);
-                    if let Some(s) = eval.score_if_better(tour, &bound) {
+                    if let Some(s) = eval.move_score(i, pos, nf, &bound) {
                         best = Some((s, pos, nf));
                     }
-                    tour.remove(pos);
                 }
             }
-            match best {
-                Some((_, pos, nf)) => {
-                    tour.insert(pos, Item::Mod(m, nf));
-                    cur = eval.accept(tour);
-                    improved = true;
-                }
-                None => tour.insert(i, Item::Mod(m, f)),
+            if let Some((_, pos, nf)) = best {
+                tour.remove(i);
+                tour.insert(pos, Item::Mod(m, nf));
+                cur = eval.accept(tour);
+                improved = true;
             }
         }
         if !improved {
             break;
         }
     }
+}
+
+/// Where Or-opt tries to put back the module at `i`: positions of the tour without it
+/// (between its items `pos - 1` and `pos`), all of them on a short tour, else the
+/// [`OR_OPT_NEAREST`] whose first item's exit lies nearest the module's centre (ties by
+/// position), nearest first. The order is total, so selecting the nearest and sorting only
+/// them gives what sorting all of them would.
+fn insertion_points(tour: &[Item], i: usize, near: Option<(&OrderProblem, DVec2)>) -> Vec<usize> {
+    let n = tour.len() - 1;
+    let Some((p, centre)) = near.filter(|_| n > OR_OPT_NEAREST) else {
+        return (1..=n).collect();
+    };
+    // item pos - 1 of the tour without the module at i
+    let before = |pos: usize| tour[if pos - 1 < i { pos - 1 } else { pos }];
+    let mut keyed: Vec<(f64, usize)> = (1..=n)
+        .map(|pos| ((p.exit_of(before(pos)) - centre).length(), pos))
+        .collect();
+    let cmp = |a: &(f64, usize), b: &(f64, usize)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+    keyed.select_nth_unstable_by(OR_OPT_NEAREST - 1, cmp);
+    keyed.truncate(OR_OPT_NEAREST);
+    keyed.sort_unstable_by(cmp);
+    keyed.into_iter().map(|(_, pos)| pos).collect()
 }
 
 #[cfg(test)]
@@ -755,18 +752,24 @@ mod tests {
         (mods, terms)
     }
 
+    /// The problem of [`grid_problem`]'s parts, without obstacles or a face, at the default
+    /// rules.
+    fn problem_of<'a>(mods: &'a [ModGeom], terms: &'a [TermGeom]) -> OrderProblem<'a> {
+        OrderProblem {
+            mods,
+            terms,
+            obstacles: &[],
+            rules: DesignRules::default(),
+            via_radius: DesignRules::default().via_radius(),
+            face: None,
+        }
+    }
+
     #[test]
     fn tour_visits_every_module_once_in_terminal_order() {
         for n in [0, 1, 3, 8, 16] {
             let (mods, terms) = grid_problem(n);
-            let p = OrderProblem {
-                mods: &mods,
-                terms: &terms,
-                obstacles: &[],
-                rules: DesignRules::default(),
-                via_radius: DesignRules::default().via_radius(),
-                face: None,
-            };
+            let p = problem_of(&mods, &terms);
             let (tour, s) = order_tour(&p);
             let mut seen: Vec<usize> = tour
                 .iter()
@@ -792,6 +795,35 @@ mod tests {
                 .collect();
             assert_eq!(ts, vec![0, 1]);
             assert_eq!(s.crossings, 0, "n={n}");
+        }
+    }
+
+    #[test]
+    fn insertion_points_are_the_nearest_in_order_of_a_full_sort() {
+        let (mods, terms) = grid_problem(24);
+        let p = problem_of(&mods, &terms);
+        let (tour, _) = order_tour(&p);
+        for i in 1..tour.len() {
+            let Item::Mod(m, _) = tour[i] else { continue };
+            let centre = mods[m].centre;
+            // what the search did before: the tour without the module, every position
+            // sorted (stably) by distance, the first OR_OPT_NEAREST
+            let mut without = tour.clone();
+            without.remove(i);
+            let mut all: Vec<usize> = (1..=without.len()).collect();
+            all.sort_by(|&a, &b| {
+                let da = (p.exit_of(without[a - 1]) - centre).length();
+                let db = (p.exit_of(without[b - 1]) - centre).length();
+                da.total_cmp(&db).then(a.cmp(&b))
+            });
+            all.truncate(OR_OPT_NEAREST);
+            assert_eq!(
+                insertion_points(&tour, i, Some((&p, centre))),
+                all,
+                "module at {i}"
+            );
+            let every: Vec<usize> = (1..tour.len()).collect();
+            assert_eq!(insertion_points(&tour, i, None), every);
         }
     }
 }

@@ -11,19 +11,23 @@
 //! (against the links it keeps and each other, and against all copper), plus the change of
 //! the flipped modules' copper against the kept links.
 //!
-//! Crossings and violations are counts, so that sum is exact. The length is summed afresh,
-//! link by link in tour order — the same additions in the same order as the full score —
-//! so every comparison, and so every tour the repair phase chooses, is the one the full
-//! score gives; a test checks the two agree on every candidate of a search.
+//! Crossings and violations are counts, so that sum is exact. The length is summed link by
+//! link in tour order — the same additions in the same order as the full score — so every
+//! comparison, and so every tour the repair phase chooses, is the one the full score gives;
+//! the tests check the two agree on every candidate of a search.
 //!
 //! Why: the full score costs O(n²) per candidate and the repair phase tries O(n²)
 //! candidates on a face of n modules. sqtorus-048's long faces carry up to 89 modules
 //! (dome-081's about 26), and its router cost 7.5× the dome's per LED.
 //!
-//! Two more savings keep the verdicts: a candidate whose dropped links and moved copper
-//! alone leave it worse than the bound is turned down before its new links are built (the
-//! new links' terms only add), and links are built once per problem, not per candidate.
+//! The two kinds of move each have their scorer, which knows from the move alone what it
+//! changes: [`moves`] a module moved or turned (Or-opt, flips), [`reversal`] a run of
+//! modules reversed (2-opt). Two more savings keep the verdicts: a candidate whose dropped
+//! links and moved copper alone leave it worse than the bound is turned down before its new
+//! links are built (the new links' terms only add), and links are built once per problem,
+//! not per candidate.
 
+mod moves;
 mod reversal;
 
 pub(super) use reversal::Run;
@@ -86,14 +90,12 @@ pub(super) struct Incremental<'p, 'a> {
     by_module: Vec<Vec<u32>>,
     grid: Grid,
     score: Score,
-    /// Scratch for a candidate: its link ids, which current positions it keeps, the links
-    /// it adds, the modules it flips, per module whether it flips it (all false between
-    /// candidates), and stamps for the grid's look-ups.
+    /// The current tour's items, and its length summed over its first k links (k = 0..=n),
+    /// link by link as the full score sums it.
+    items: Vec<Item>,
+    prefix: Vec<f64>,
+    /// Scratch for the tour being accepted: its link ids; stamps for the grid's look-ups.
     cand: Vec<u32>,
-    kept: Vec<bool>,
-    added: Vec<u32>,
-    changed: Vec<usize>,
-    nflip: Vec<bool>,
     stamp: Vec<u32>,
     stamp_now: u32,
 }
@@ -145,11 +147,9 @@ impl<'p, 'a> Incremental<'p, 'a> {
             by_module: vec![Vec::new(); p.mods.len()],
             grid: Grid::default(),
             score: Score::default(),
+            items: Vec::new(),
+            prefix: Vec::new(),
             cand: Vec::new(),
-            kept: Vec::new(),
-            added: Vec::new(),
-            changed: Vec::new(),
-            nflip: vec![false; p.mods.len()],
             stamp: Vec::new(),
             stamp_now: 0,
         };
@@ -226,7 +226,13 @@ impl<'p, 'a> Incremental<'p, 'a> {
         if !l.bb.near(&m.bb, self.min_tt) {
             return (0, 0);
         }
-        self.p.pair_hits(&l.pts, &m.pts)
+        self.hits_of(i, j)
+    }
+
+    /// The pair term of two links whose boxes are near.
+    fn hits_of(&self, i: u32, j: u32) -> (usize, usize) {
+        self.p
+            .pair_hits(&self.links[i as usize].pts, &self.links[j as usize].pts)
     }
 
     /// The copper term of a link (points, box, ends) against module `m`'s vias with flip
@@ -312,49 +318,24 @@ impl<'p, 'a> Incremental<'p, 'a> {
         }
     }
 
-    /// The pair terms among the links `ids` (reordered): a sweep along the axis they spread
-    /// most on, so a long reversal's new links are not all tested against each other.
-    fn pairs_among(&self, ids: &mut [u32]) -> (usize, usize) {
-        let bb = |id: u32| &self.links[id as usize].bb;
-        let Some(all) = ids.iter().map(|&id| *bb(id)).reduce(Aabb::union) else {
-            return (0, 0);
-        };
-        let ext = all.max - all.min;
-        let axis = |b: &Aabb| {
-            if ext.x >= ext.y {
-                (b.min.x, b.max.x)
-            } else {
-                (b.min.y, b.max.y)
-            }
-        };
-        ids.sort_unstable_by(|&a, &b| axis(bb(a)).0.total_cmp(&axis(bb(b)).0).then(a.cmp(&b)));
-        let mut sum = (0, 0);
-        for (a, &id) in ids.iter().enumerate() {
-            let reach = axis(bb(id)).1 + self.min_tt;
-            for &other in &ids[a + 1..] {
-                if axis(bb(other)).0 > reach {
-                    break;
-                }
-                let (c, v) = self.pair_of(id, other);
-                sum = (sum.0 + c, sum.1 + v);
-            }
-        }
-        sum
-    }
-
-    /// Fills `self.cand` with the link ids of `tour` and returns its length, summed as the
-    /// full score sums it.
+    /// Fills `self.cand` with the link ids of `tour` and `self.prefix` with its running
+    /// length, and returns its length, summed as the full score sums it.
     fn candidate_links(&mut self, tour: &[Item]) -> f64 {
         let n = tour.len();
         let mut cand = std::mem::take(&mut self.cand);
+        let mut prefix = std::mem::take(&mut self.prefix);
         cand.clear();
+        prefix.clear();
         let mut length = 0.0;
         for k in 0..n {
+            prefix.push(length);
             let id = self.link_id(tour[k], tour[(k + 1) % n]);
             self.add_length(&mut length, id);
             cand.push(id);
         }
+        prefix.push(length);
         self.cand = cand;
+        self.prefix = prefix;
         length
     }
 
@@ -365,6 +346,8 @@ impl<'p, 'a> Incremental<'p, 'a> {
             self.pos[id as usize] = NONE;
         }
         self.cur.clone_from(&self.cand);
+        self.items.clear();
+        self.items.extend_from_slice(tour);
         for (k, &id) in self.cur.iter().enumerate() {
             self.pos[id as usize] = k as u32;
         }
@@ -420,119 +403,6 @@ impl<'p, 'a> Incremental<'p, 'a> {
             length,
         };
         self.score
-    }
-
-    /// The score of `tour` (a tour of the same items as the current one) if it is better
-    /// than `bound`, else None. Every term of the links the candidate adds only adds, so a
-    /// candidate already worse without them is turned down before they are built.
-    pub(super) fn score_if_better(&mut self, tour: &[Item], bound: &Score) -> Option<Score> {
-        let mut kept = std::mem::take(&mut self.kept);
-        let mut added = std::mem::take(&mut self.added);
-        let mut changed = std::mem::take(&mut self.changed);
-        let mut cand = std::mem::take(&mut self.cand);
-        let s = self.score_with(tour, bound, &mut kept, &mut added, &mut changed, &mut cand);
-        for &m in &changed {
-            self.nflip[m] = false;
-        }
-        self.kept = kept;
-        self.added = added;
-        self.changed = changed;
-        self.cand = cand;
-        s
-    }
-
-    fn score_with(
-        &mut self,
-        tour: &[Item],
-        bound: &Score,
-        kept: &mut Vec<bool>,
-        added: &mut Vec<u32>,
-        changed: &mut Vec<usize>,
-        cand: &mut Vec<u32>,
-    ) -> Option<Score> {
-        let (n, len) = (self.cur.len(), tour.len());
-        kept.clear();
-        kept.resize(n, false);
-        added.clear();
-        cand.clear();
-        // which current links the candidate keeps (the others it needs are new, whether
-        // built already or not)
-        for k in 0..len {
-            let key = self.index(tour[k]) * self.n_items + self.index(tour[(k + 1) % len]);
-            let id = self.ids[key];
-            match (id != NONE).then(|| self.pos[id as usize]) {
-                Some(p) if p != NONE => kept[p as usize] = true,
-                _ => added.push(k as u32),
-            }
-            cand.push(id);
-        }
-        changed.clear();
-        for &it in tour {
-            if let Item::Mod(m, f) = it
-                && f != self.flip[m]
-            {
-                changed.push(m);
-                self.nflip[m] = true;
-            }
-        }
-        let mut crossings = self.score.crossings as i64;
-        let mut violations = self.score.violations as i64;
-        // the dropped links: out go their pair terms (a pair of two dropped links counted
-        // twice, so once back in) and their copper terms
-        for r in (0..n).filter(|&k| !kept[k]) {
-            crossings -= self.pair[r].0 as i64;
-            violations -= (self.pair[r].1 + self.copper[r]) as i64;
-            for &(o, c, v) in &self.near[r] {
-                if o as usize > r && !kept[o as usize] {
-                    crossings += c as i64;
-                    violations += v as i64;
-                }
-            }
-        }
-        // the kept links against the flipped modules' vias, moved
-        for &m in changed.iter() {
-            for &k in &self.by_module[m] {
-                if kept[k as usize] {
-                    let (_, h0, h1) = self.mods_entry(self.cur[k as usize], m);
-                    violations += self.copper_change(m, h0, h1);
-                }
-            }
-        }
-        let worse = |c: i64, v: i64| (c, v) > (bound.crossings as i64, bound.violations as i64);
-        if worse(crossings, violations) {
-            return None;
-        }
-        // the added links: their copper, their pairs with the kept links and each other
-        for a in added.iter_mut() {
-            let k = *a as usize;
-            let id = self.link_id(tour[k], tour[(k + 1) % len]);
-            cand[k] = id;
-            *a = id;
-            violations += self.copper_term(id, |m| self.flip[m] != self.nflip[m]) as i64;
-            let sum = self.pairs_with_current(id, |k| kept[k]);
-            crossings += sum.0 as i64;
-            violations += sum.1 as i64;
-            if worse(crossings, violations) {
-                return None;
-            }
-        }
-        let (c, v) = self.pairs_among(added);
-        crossings += c as i64;
-        violations += v as i64;
-        if worse(crossings, violations) {
-            return None;
-        }
-        // the length, summed as the full score sums it
-        let mut length = 0.0;
-        for &id in cand.iter() {
-            self.add_length(&mut length, id);
-        }
-        let s = Score {
-            crossings: crossings as usize,
-            violations: violations as usize,
-            length,
-        };
-        super::better(&s, bound).then_some(s)
     }
 }
 

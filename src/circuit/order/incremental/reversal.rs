@@ -13,6 +13,7 @@
 
 use super::Incremental;
 use crate::circuit::order::{Item, Score};
+use crate::geom::Aabb;
 
 /// The terms of reversing the run `i..=j` of the current tour, all as integers.
 pub(in crate::circuit::order) struct Run {
@@ -27,6 +28,8 @@ pub(in crate::circuit::order) struct Run {
     /// `x_k`; their pair terms with each other and with the kept links, their copper terms
     /// with the run's modules flipped.
     inner: Vec<u32>,
+    /// The inner links' boxes, beside each other for the pair tests' box check.
+    inner_bb: Vec<Aabb>,
     among_inner: (usize, usize),
     inner_kept: (usize, usize),
     inner_copper: i64,
@@ -37,6 +40,10 @@ pub(in crate::circuit::order) struct Run {
     in_run: Vec<bool>,
     inner_of: Vec<Vec<u32>>,
     touched: Vec<usize>,
+    /// Per position still kept that a longer run drops: its pair terms with the inner links
+    /// (already in `inner_kept`, out again when it drops); the positions to clear.
+    with_inner: Vec<(usize, usize)>,
+    touched_pos: Vec<usize>,
 }
 
 impl Run {
@@ -48,6 +55,7 @@ impl Run {
             dropped_copper: 0,
             among_dropped: (0, 0),
             inner: Vec::new(),
+            inner_bb: Vec::new(),
             among_inner: (0, 0),
             inner_kept: (0, 0),
             inner_copper: 0,
@@ -55,6 +63,8 @@ impl Run {
             in_run: vec![false; modules],
             inner_of: vec![Vec::new(); modules],
             touched: Vec::new(),
+            with_inner: Vec::new(),
+            touched_pos: Vec::new(),
         }
     }
 
@@ -90,12 +100,18 @@ impl Incremental<'_, '_> {
             run.inner_of[m].clear();
         }
         run.touched.clear();
+        for &k in &run.touched_pos {
+            run.with_inner[k] = (0, 0);
+        }
+        run.touched_pos.clear();
+        run.with_inner.resize(tour.len(), (0, 0));
         run.i = i;
         run.j = i;
         run.dropped_pair = (0, 0);
         run.dropped_copper = 0;
         run.among_dropped = (0, 0);
         run.inner.clear();
+        run.inner_bb.clear();
         run.among_inner = (0, 0);
         run.inner_kept = (0, 0);
         run.inner_copper = 0;
@@ -119,9 +135,7 @@ impl Incremental<'_, '_> {
         }
         let id = self.cur[k];
         // it was kept: out go its pairs with the inner links and its copper change
-        for &e in &run.inner {
-            sub(&mut run.inner_kept, self.pair_of(e, id));
-        }
+        sub(&mut run.inner_kept, run.with_inner[k]);
         for &(m, h0, h1) in &self.links[id as usize].mods {
             if run.in_run[m] {
                 run.kept_change -= self.copper_change(m, h0, h1);
@@ -156,11 +170,23 @@ impl Incremental<'_, '_> {
         self.flip_into_run(run, module_of(tour[j + 1]));
         // the new inner link, flipped x_{j+1} -> flipped x_j, with the flips as they are now
         let e = self.link_id(tour[j + 1].flipped(), tour[j].flipped());
-        for &o in &run.inner {
-            add(&mut run.among_inner, self.pair_of(e, o));
-        }
-        let with_kept = self.pairs_with_current(e, |k| run.kept(k));
-        add(&mut run.inner_kept, with_kept);
+        let bb = self.links[e as usize].bb;
+        let among = self.pairs_with_inner(run, e);
+        add(&mut run.among_inner, among);
+        // its pairs with the kept links; those with a position a longer run drops are
+        // remembered there, to come out again when it does
+        self.for_near(bb, |me, k| {
+            if run.kept(k) {
+                let hit = me.pair_of(e, me.cur[k]);
+                if hit != (0, 0) {
+                    add(&mut run.inner_kept, hit);
+                    if k > run.j {
+                        add(&mut run.with_inner[k], hit);
+                        run.touched_pos.push(k);
+                    }
+                }
+            }
+        });
         run.inner_copper += self.copper_term(e, |m| self.flip[m] != run.in_run[m]) as i64;
         for &(m, _, _) in &self.links[e as usize].mods {
             if run.inner_of[m].is_empty() && !run.in_run[m] {
@@ -169,6 +195,19 @@ impl Incremental<'_, '_> {
             run.inner_of[m].push(e);
         }
         run.inner.push(e);
+        run.inner_bb.push(bb);
+    }
+
+    /// The pair terms of link `e` with the run's inner links.
+    fn pairs_with_inner(&self, run: &Run, e: u32) -> (usize, usize) {
+        let bb = self.links[e as usize].bb;
+        let mut sum = (0, 0);
+        for (&o, obb) in run.inner.iter().zip(&run.inner_bb) {
+            if bb.near(obb, self.min_tt) {
+                add(&mut sum, self.hits_of(e, o));
+            }
+        }
+        sum
     }
 
     /// The score of `tour` with the run `i..=j` reversed (and its modules flipped), if it is
@@ -198,9 +237,7 @@ impl Incremental<'_, '_> {
         let mut p = self.pair_of(b1, b2);
         for b in [b1, b2] {
             violations += self.copper_term(b, |m| self.flip[m] != run.in_run[m]) as i64;
-            for &o in &run.inner {
-                add(&mut p, self.pair_of(b, o));
-            }
+            add(&mut p, self.pairs_with_inner(run, b));
             if (crossings + p.0 as i64, violations + p.1 as i64) > (c0, v0) {
                 return None;
             }

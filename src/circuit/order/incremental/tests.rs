@@ -107,7 +107,7 @@ fn same(a: &Score, b: &Score) -> bool {
 }
 
 #[test]
-fn candidate_scores_equal_the_full_score() {
+fn move_scores_equal_the_full_score() {
     let mut rng = ChaCha8Rng::seed_from_u64(19);
     for n in [3, 12, 30] {
         let (mods, terms, obstacles) = problem(&mut rng, n);
@@ -117,49 +117,39 @@ fn candidate_scores_equal_the_full_score() {
         assert!(same(&eval.current(), &p.score(&tour)));
         let (mut bad, mut pruned) = (0, 0);
         for step in 0..400 {
-            // a flip, a reversal or a move of one module, as the search makes them
+            // a flip or a move of one module (either way round), as the search makes them
             let mut cand = tour.clone();
             let mods_at: Vec<usize> = (0..cand.len())
                 .filter(|&k| matches!(cand[k], Item::Mod(..)))
                 .collect();
             let k = mods_at[rng.random_range(0..mods_at.len())];
-            match step % 3 {
-                0 => {
-                    if let Item::Mod(m, f) = cand[k] {
-                        cand[k] = Item::Mod(m, !f);
-                    }
-                }
-                1 => {
-                    let mut j = k;
-                    while j + 1 < cand.len()
-                        && matches!(cand[j + 1], Item::Mod(..))
-                        && rng.random_range(0..4) > 0
-                    {
-                        j += 1;
-                    }
-                    reverse(&mut cand, k, j);
-                }
-                _ => {
-                    let it = cand.remove(k);
-                    let at = rng.random_range(1..=cand.len());
-                    cand.insert(at, it);
-                }
-            }
+            let Item::Mod(m, f) = cand.remove(k) else {
+                unreachable!()
+            };
+            let (at, nf) = if step % 3 == 0 {
+                (k, !f)
+            } else {
+                (
+                    rng.random_range(1..=cand.len()),
+                    rng.random_range(0..2) == 1,
+                )
+            };
+            cand.insert(at, Item::Mod(m, nf));
             let full = p.score(&cand);
             let got = eval
-                .score_if_better(&cand, &WORST)
+                .move_score(k, at, nf, &WORST)
                 .expect("nothing is pruned");
             assert!(same(&got, &full), "n={n} step {step}: {got:?} vs {full:?}");
-            bad += (full.crossings + full.violations > 0) as usize;
             // against the current tour: the same verdict, the same score when kept
             let cur = eval.current();
-            match eval.score_if_better(&cand, &cur) {
+            match eval.move_score(k, at, nf, &cur) {
                 Some(s) => assert!(better(&full, &cur) && same(&s, &full)),
                 None => {
                     assert!(!better(&full, &cur));
                     pruned += 1;
                 }
             }
+            bad += (full.crossings + full.violations > 0) as usize;
             if rng.random_range(0..3) == 0 {
                 tour = cand;
                 let s = eval.accept(&tour);
