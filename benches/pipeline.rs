@@ -137,12 +137,13 @@ fn whole_runs(shared: &std::path::Path) {
     }
     println!();
     println!(
-        "{:<12} {:>6} {:>5} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>9} {:>9} {:>9} {:>6}",
+        "{:<12} {:>6} {:>5} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>9} {:>9} {:>9} {:>6}",
         "mesh",
         "module",
         "LEDs",
         "unfold",
         "circuit",
+        "rt/LED",
         "fill",
         "write",
         "conn",
@@ -191,12 +192,13 @@ fn whole_runs(shared: &std::path::Path) {
             };
             let fill = med(|r| r.seconds.fill);
             println!(
-                "{:<12} {:>6} {:>5} {:>7.2} {:>7.2} {:>7.2} {:>7.2} {:>7.2} {:>7.2} {:>9} {:>9.2} {:>9} {:>6.1}",
+                "{:<12} {:>6} {:>5} {:>7.2} {:>7.2} {:>7.3} {:>7.2} {:>7.2} {:>7.2} {:>7.2} {:>9} {:>9.2} {:>9} {:>6.1}",
                 m,
                 module,
                 leds,
                 med(|r| r.seconds.unfold),
                 med(|r| r.seconds.circuit),
+                med(|r| r.seconds.router) * 1e3 / leds.max(1) as f64,
                 fill,
                 med(|r| r.seconds.write),
                 med(|r| r.seconds.connectivity),
@@ -210,7 +212,7 @@ fn whole_runs(shared: &std::path::Path) {
         }
     }
     println!(
-        "(seconds, medians of {RUNS} runs; verts: filled-polygon vertices as written; fill×: KiCad's fill time over ours, each the median of {RUNS})"
+        "(seconds, medians of {RUNS} runs; rt/LED: the router's CPU milliseconds (summed over faces) per LED; verts: filled-polygon vertices as written; fill×: KiCad's fill time over ours, each the median of {RUNS})"
     );
 }
 

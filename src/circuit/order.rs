@@ -191,6 +191,12 @@ impl OrderProblem<'_> {
     /// terminal, and along the face's boundary between two hinges.
     pub(super) fn link(&self, a: Item, b: Item) -> Link {
         let mut l = Vec::with_capacity(4);
+        self.link_into(a, b, &mut l);
+        l
+    }
+
+    /// [`OrderProblem::link`] appended to `l`.
+    pub(super) fn link_into(&self, a: Item, b: Item, l: &mut Link) {
         if let Item::Term(t) = a
             && let Some(e) = self.terms[t].exit_stub
         {
@@ -214,7 +220,6 @@ impl OrderProblem<'_> {
         {
             l.push(e);
         }
-        l
     }
 
     /// All B.Cu copper the data links meet: the obstacles, then each module's vias (dout,

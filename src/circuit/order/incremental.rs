@@ -41,17 +41,79 @@ use crate::grid::BoxGrid as Grid;
 /// No link built yet / a link not in the current tour.
 const NONE: u32 = u32::MAX;
 
-/// A link as the score sees it, built once per (from, to).
+/// A link as the score sees it, built once per (from, to); its points, segment lengths and
+/// module terms are in [`Links`].
+#[derive(Clone, Copy)]
 struct CachedLink {
-    pts: Link,
     bb: Aabb,
-    /// Its segments' lengths, for the candidate's length summed as the full score sums it.
-    seg_len: Vec<f64>,
+    /// Where its points (and segment lengths) start, and how many there are.
+    pts: u32,
+    n_pts: u32,
     /// Its copper term against the copper no move changes (obstacles, connector pads).
     fixed_hits: usize,
-    /// The modules whose vias it passes too near, with its copper term against them
-    /// unflipped and flipped (modules with neither left out).
+    /// Where its module terms start, and how many: the modules whose vias it passes too
+    /// near, with its copper term against them unflipped and flipped (modules with neither
+    /// left out).
+    mods: u32,
+    n_mods: u32,
+}
+
+/// The links built so far, with the points, segment lengths and module terms of all of
+/// them in one vector each: three allocations per link, made and freed again per problem,
+/// were a third of the cost of building links (which is a fifth to a third of the
+/// router's instructions).
+#[derive(Default)]
+struct Links {
+    heads: Vec<CachedLink>,
+    pts: Vec<DVec2>,
+    /// One per point: the length of the segment it starts (0 after a link's last point).
+    seg_len: Vec<f64>,
     mods: Vec<(usize, usize, usize)>,
+}
+
+impl Links {
+    fn len(&self) -> usize {
+        self.heads.len()
+    }
+
+    fn push(&mut self, pts: &[DVec2], bb: Aabb, fixed_hits: usize, mods: &[(usize, usize, usize)]) {
+        self.heads.push(CachedLink {
+            bb,
+            pts: self.pts.len() as u32,
+            n_pts: pts.len() as u32,
+            fixed_hits,
+            mods: self.mods.len() as u32,
+            n_mods: mods.len() as u32,
+        });
+        self.pts.extend_from_slice(pts);
+        (self.seg_len).extend(pts.windows(2).map(|w| (w[1] - w[0]).length()));
+        self.seg_len.push(0.0);
+        self.mods.extend_from_slice(mods);
+    }
+
+    fn bb(&self, id: u32) -> Aabb {
+        self.heads[id as usize].bb
+    }
+
+    fn fixed_hits(&self, id: u32) -> usize {
+        self.heads[id as usize].fixed_hits
+    }
+
+    fn pts(&self, id: u32) -> &[DVec2] {
+        let h = &self.heads[id as usize];
+        &self.pts[h.pts as usize..(h.pts + h.n_pts) as usize]
+    }
+
+    /// The lengths of its segments, in order.
+    fn seg_len(&self, id: u32) -> &[f64] {
+        let h = &self.heads[id as usize];
+        &self.seg_len[h.pts as usize..(h.pts + h.n_pts - 1) as usize]
+    }
+
+    fn mods(&self, id: u32) -> &[(usize, usize, usize)] {
+        let h = &self.heads[id as usize];
+        &self.mods[h.mods as usize..(h.mods + h.n_mods) as usize]
+    }
 }
 
 /// The score of the current tour, split into its terms, and the means to score a candidate
@@ -64,7 +126,10 @@ pub(super) struct Incremental<'p, 'a> {
     n_items: usize,
     /// Link ids by `from * n_items + to`.
     ids: Vec<u32>,
-    links: Vec<CachedLink>,
+    links: Links,
+    /// Scratch for building a link: its points and module terms.
+    scratch_pts: Link,
+    scratch_mods: Vec<(usize, usize, usize)>,
     /// The fixed copper sorted by x, and how far from a link's box any of it can reach.
     fixed: Vec<Copper>,
     fixed_reach: f64,
@@ -131,7 +196,9 @@ impl<'p, 'a> Incremental<'p, 'a> {
             min_tt: p.rules.trace_width + p.rules.clearance,
             n_items,
             ids: vec![NONE; n_items * n_items],
-            links: Vec::new(),
+            links: Links::default(),
+            scratch_pts: Vec::new(),
+            scratch_mods: Vec::new(),
             fixed,
             fixed_reach,
             mod_grid,
@@ -178,18 +245,21 @@ impl<'p, 'a> Incremental<'p, 'a> {
     fn link_id(&mut self, a: Item, b: Item) -> u32 {
         let key = self.index(a) * self.n_items + self.index(b);
         if self.ids[key] == NONE {
-            let link = self.build_link(a, b);
             self.ids[key] = self.links.len() as u32;
             self.pos.push(NONE);
-            self.links.push(link);
+            self.build_link(a, b);
         }
         self.ids[key]
     }
 
-    fn build_link(&self, a: Item, b: Item) -> CachedLink {
-        let pts = self.p.link(a, b);
+    /// Builds the link from `a` to `b` as the next one of `self.links`.
+    fn build_link(&mut self, a: Item, b: Item) {
+        let mut pts = std::mem::take(&mut self.scratch_pts);
+        let mut mods = std::mem::take(&mut self.scratch_mods);
+        pts.clear();
+        mods.clear();
+        self.p.link_into(a, b, &mut pts);
         let bb = Aabb::of(&pts);
-        let seg_len = pts.windows(2).map(|w| (w[1] - w[0]).length()).collect();
         let from = (self.fixed).partition_point(|c| c.at.x < bb.min.x - self.fixed_reach);
         let to = (self.fixed).partition_point(|c| c.at.x <= bb.max.x + self.fixed_reach);
         let fixed_hits = self.fixed[from..to.max(from)]
@@ -197,7 +267,6 @@ impl<'p, 'a> Incremental<'p, 'a> {
             .filter(|c| c.foreign_to(a, b) && bb.near_point(c.at, self.fixed_reach))
             .map(|c| self.p.copper_hits(&pts, c.at, c.r))
             .sum();
-        let mut mods = Vec::new();
         self.mod_grid.each(&bb, self.mod_reach, |m| {
             let c = self.p.mods[m].centre;
             let reach = self.spread[m] + self.via_reach;
@@ -211,19 +280,14 @@ impl<'p, 'a> Incremental<'p, 'a> {
                 }
             }
         });
-        CachedLink {
-            pts,
-            bb,
-            seg_len,
-            fixed_hits,
-            mods,
-        }
+        self.links.push(&pts, bb, fixed_hits, &mods);
+        self.scratch_pts = pts;
+        self.scratch_mods = mods;
     }
 
     /// The pair term of two links, zero without looking when their boxes are apart.
     fn pair_of(&self, i: u32, j: u32) -> (usize, usize) {
-        let (l, m) = (&self.links[i as usize], &self.links[j as usize]);
-        if !l.bb.near(&m.bb, self.min_tt) {
+        if !self.links.bb(i).near(&self.links.bb(j), self.min_tt) {
             return (0, 0);
         }
         self.hits_of(i, j)
@@ -231,8 +295,7 @@ impl<'p, 'a> Incremental<'p, 'a> {
 
     /// The pair term of two links whose boxes are near.
     fn hits_of(&self, i: u32, j: u32) -> (usize, usize) {
-        self.p
-            .pair_hits(&self.links[i as usize].pts, &self.links[j as usize].pts)
+        self.p.pair_hits(self.links.pts(i), self.links.pts(j))
     }
 
     /// The copper term of a link (points, box, ends) against module `m`'s vias with flip
@@ -254,11 +317,10 @@ impl<'p, 'a> Incremental<'p, 'a> {
 
     /// The whole copper term of link `id`, each module flipped as `flipped(m)` says.
     fn copper_term(&self, id: u32, flipped: impl Fn(usize) -> bool) -> usize {
-        let l = &self.links[id as usize];
-        let mods: usize = (l.mods.iter())
+        let mods: usize = (self.links.mods(id).iter())
             .map(|&(m, h0, h1)| if flipped(m) { h1 } else { h0 })
             .sum();
-        l.fixed_hits + mods
+        self.links.fixed_hits(id) + mods
     }
 
     /// How a copper term against module `m` (`h0` unflipped, `h1` flipped) changes when the
@@ -270,7 +332,7 @@ impl<'p, 'a> Incremental<'p, 'a> {
 
     /// The copper terms of link `id` against module `m` (unflipped, flipped).
     fn mods_entry(&self, id: u32, m: usize) -> (usize, usize, usize) {
-        *(self.links[id as usize].mods.iter())
+        *(self.links.mods(id).iter())
             .find(|e| e.0 == m)
             .expect("indexed by its modules")
     }
@@ -302,7 +364,7 @@ impl<'p, 'a> Incremental<'p, 'a> {
     /// accepts.
     fn pairs_with_current(&mut self, id: u32, keep: impl Fn(usize) -> bool) -> (usize, usize) {
         let mut sum = (0, 0);
-        self.for_near(self.links[id as usize].bb, |e, k| {
+        self.for_near(self.links.bb(id), |e, k| {
             if keep(k) {
                 let (c, v) = e.pair_of(id, e.cur[k]);
                 sum = (sum.0 + c, sum.1 + v);
@@ -313,7 +375,7 @@ impl<'p, 'a> Incremental<'p, 'a> {
 
     /// Adds link `id`'s length to `length` segment by segment, as the full score sums it.
     fn add_length(&self, length: &mut f64, id: u32) {
-        for &l in &self.links[id as usize].seg_len {
+        for &l in self.links.seg_len(id) {
             *length += l;
         }
     }
@@ -357,11 +419,7 @@ impl<'p, 'a> Incremental<'p, 'a> {
             }
         }
         let n = self.cur.len();
-        let boxes: Vec<Aabb> = self
-            .cur
-            .iter()
-            .map(|&id| self.links[id as usize].bb)
-            .collect();
+        let boxes: Vec<Aabb> = self.cur.iter().map(|&id| self.links.bb(id)).collect();
         self.grid = Grid::build(&boxes, self.min_tt / 2.0);
         self.stamp = vec![0; n];
         self.stamp_now = 0;
@@ -390,7 +448,7 @@ impl<'p, 'a> Incremental<'p, 'a> {
             .collect();
         self.by_module.iter_mut().for_each(Vec::clear);
         for (k, &id) in self.cur.iter().enumerate() {
-            for &(m, _, _) in &self.links[id as usize].mods {
+            for &(m, _, _) in self.links.mods(id) {
                 self.by_module[m].push(k as u32);
             }
         }

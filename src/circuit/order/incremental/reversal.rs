@@ -136,7 +136,7 @@ impl Incremental<'_, '_> {
         let id = self.cur[k];
         // it was kept: out go its pairs with the inner links and its copper change
         sub(&mut run.inner_kept, run.with_inner[k]);
-        for &(m, h0, h1) in &self.links[id as usize].mods {
+        for &(m, h0, h1) in self.links.mods(id) {
             if run.in_run[m] {
                 run.kept_change -= self.copper_change(m, h0, h1);
             }
@@ -170,7 +170,7 @@ impl Incremental<'_, '_> {
         self.flip_into_run(run, module_of(tour[j + 1]));
         // the new inner link, flipped x_{j+1} -> flipped x_j, with the flips as they are now
         let e = self.link_id(tour[j + 1].flipped(), tour[j].flipped());
-        let bb = self.links[e as usize].bb;
+        let bb = self.links.bb(e);
         let among = self.pairs_with_inner(run, e);
         add(&mut run.among_inner, among);
         // its pairs with the kept links; those with a position a longer run drops are
@@ -188,7 +188,7 @@ impl Incremental<'_, '_> {
             }
         });
         run.inner_copper += self.copper_term(e, |m| self.flip[m] != run.in_run[m]) as i64;
-        for &(m, _, _) in &self.links[e as usize].mods {
+        for &(m, _, _) in self.links.mods(e) {
             if run.inner_of[m].is_empty() && !run.in_run[m] {
                 run.touched.push(m);
             }
@@ -200,7 +200,7 @@ impl Incremental<'_, '_> {
 
     /// The pair terms of link `e` with the run's inner links.
     fn pairs_with_inner(&self, run: &Run, e: u32) -> (usize, usize) {
-        let bb = self.links[e as usize].bb;
+        let bb = self.links.bb(e);
         let mut sum = (0, 0);
         for (&o, obb) in run.inner.iter().zip(&run.inner_bb) {
             if bb.near(obb, self.min_tt) {
