@@ -330,6 +330,19 @@ impl<'p, 'a> Incremental<'p, 'a> {
         now as i64 - was as i64
     }
 
+    /// How the copper terms of the current links at the positions `kept` accepts change when
+    /// module `m` turns from its current flip.
+    fn kept_turn_change(&self, m: usize, kept: impl Fn(usize) -> bool) -> i64 {
+        (self.by_module[m].iter())
+            .map(|&k| k as usize)
+            .filter(|&k| kept(k))
+            .map(|k| {
+                let (_, h0, h1) = self.mods_entry(self.cur[k], m);
+                self.copper_change(m, h0, h1)
+            })
+            .sum()
+    }
+
     /// The copper terms of link `id` against module `m` (unflipped, flipped).
     fn mods_entry(&self, id: u32, m: usize) -> (usize, usize, usize) {
         *(self.links.mods(id).iter())

@@ -76,12 +76,7 @@ impl Incremental<'_, '_> {
         }
         // the kept links against the turned module's vias, moved
         if let Some(m) = flipped {
-            for &k in &self.by_module[m] {
-                if kept(k as usize) {
-                    let (_, h0, h1) = self.mods_entry(self.cur[k as usize], m);
-                    violations += self.copper_change(m, h0, h1);
-                }
-            }
+            violations += self.kept_turn_change(m, kept);
         }
         let worse = |c: i64, v: i64| (c, v) > (bound.crossings as i64, bound.violations as i64);
         if worse(crossings, violations) {

@@ -148,13 +148,7 @@ impl Incremental<'_, '_> {
     fn flip_into_run(&self, run: &mut Run, m: usize) {
         run.in_run[m] = true;
         run.touched.push(m);
-        for &k in &self.by_module[m] {
-            let k = k as usize;
-            if run.kept(k) {
-                let (_, h0, h1) = self.mods_entry(self.cur[k], m);
-                run.kept_change += self.copper_change(m, h0, h1);
-            }
-        }
+        run.kept_change += self.kept_turn_change(m, |k| run.kept(k));
         for &e in &run.inner_of[m] {
             let (_, h0, h1) = self.mods_entry(e, m);
             run.inner_copper += self.copper_change(m, h0, h1);
